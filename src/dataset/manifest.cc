@@ -1,0 +1,345 @@
+#include "dataset/manifest.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <map>
+#include <utility>
+
+#include <fmt/format.h>
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+
+namespace evalrun {
+namespace {
+
+using nlohmann::json;
+
+// BOP writes rotations with 6-8 significant digits; anything further off is not a rotation.
+constexpr double kRotationTolerance = 1e-3;
+// Symmetry has no translations: BOP's must come from turning about one common point, to 1 mm.
+constexpr double kOriginTolerance = 1e-3;
+
+[[noreturn]] void Expected(const std::string& key, const std::string& expected, const json& found) {
+  throw OptionError(key, expected + ", found " + DescribeJson(found));
+}
+
+std::vector<double> ReadNumbers(const json& node, size_t count, const std::string& key,
+                                const std::string& expected) {
+  if (!node.is_array() || node.size() != count) Expected(key, expected, node);
+  std::vector<double> values;
+  for (size_t i = 0; i < count; ++i) {
+    if (!node[i].is_number() || !std::isfinite(node[i].get<double>()))
+      Expected(key + "[" + std::to_string(i) + "]", "expected a number", node[i]);
+    values.push_back(node[i].get<double>());
+  }
+  return values;
+}
+
+Eigen::Vector3d ReadVector3(const json& node, const std::string& key) {
+  const std::vector<double> v = ReadNumbers(node, 3, key, "expected [x, y, z]");
+  return {v[0], v[1], v[2]};
+}
+
+Eigen::Vector3d ReadAxis(const json& node, const std::string& key) {
+  const Eigen::Vector3d axis = ReadVector3(node, key);
+  if (!(axis.norm() > 1e-9)) Expected(key, "expected a non-zero axis", node);
+  return axis.normalized();
+}
+
+// The nearest exact rotation to `m` (printed values are rounded), after checking `m` is one.
+Eigen::Matrix3d ToRotation(const Eigen::Matrix3d& m, const std::string& key) {
+  const double orthogonality = (m.transpose() * m - Eigen::Matrix3d::Identity()).norm();
+  if (orthogonality > kRotationTolerance || m.determinant() < 0) {
+    throw OptionError(key, fmt::format("expected a rotation matrix (orthonormal, determinant +1), "
+                                       "found one with |RtR - I| = {:.3g}, determinant {:.3g}",
+                                       orthogonality, m.determinant()));
+  }
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  return svd.matrixU() * svd.matrixV().transpose();
+}
+
+Eigen::Matrix3d ReadRotation9(const json& node, const std::string& key) {
+  const std::vector<double> v =
+      ReadNumbers(node, 9, key, "expected a rotation as 9 row-major values");
+  Eigen::Matrix3d m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m(r, c) = v[3 * r + c];
+  return ToRotation(m, key);
+}
+
+void AddIfNew(const Eigen::Matrix3d& r, std::vector<Eigen::Matrix3d>* rotations) {
+  if ((r - Eigen::Matrix3d::Identity()).norm() < 1e-9) return;  // identity is implied
+  for (const auto& existing : *rotations)
+    if ((existing - r).norm() < 1e-9) return;
+  rotations->push_back(r);
+}
+
+void RejectUnknownSymmetryKeys(const json& value, std::initializer_list<const char*> known) {
+  for (auto it = value.begin(); it != value.end(); ++it) {
+    if (std::any_of(known.begin(), known.end(), [&](const char* k) { return it.key() == k; }))
+      continue;
+    std::string names;
+    for (const char* k : known) names += names.empty() ? k : std::string(", ") + k;
+    throw OptionError("symmetry." + it.key(), "unknown key (known here: " + names + ")");
+  }
+}
+
+// {continuous: axis, discrete: [[9]...], half_turns_about: [axes], origin: point}
+Symmetry ParseOwnForm(const json& value, double scale) {
+  RejectUnknownSymmetryKeys(value, {"continuous", "discrete", "half_turns_about", "origin"});
+  std::vector<Eigen::Matrix3d> rotations;
+  if (value.contains("discrete")) {
+    const json& list = value["discrete"];
+    if (!list.is_array() || list.empty())
+      Expected("symmetry.discrete", "expected a list of rotations (9 row-major values each)", list);
+    for (size_t i = 0; i < list.size(); ++i)
+      AddIfNew(ReadRotation9(list[i], "symmetry.discrete[" + std::to_string(i) + "]"), &rotations);
+  }
+  if (value.contains("half_turns_about")) {
+    const json& list = value["half_turns_about"];
+    if (!list.is_array() || list.empty())
+      Expected("symmetry.half_turns_about", "expected a list of axes [x, y, z]", list);
+    std::vector<Eigen::Vector3d> axes;
+    for (size_t i = 0; i < list.size(); ++i)
+      axes.push_back(ReadAxis(list[i], "symmetry.half_turns_about[" + std::to_string(i) + "]"));
+    for (const auto& r : Symmetry::HalfTurnsAbout(axes).rotations) AddIfNew(r, &rotations);
+  }
+  Symmetry symmetry;
+  if (value.contains("continuous")) {
+    symmetry = Symmetry::Continuous(ReadAxis(value["continuous"], "symmetry.continuous"));
+  } else if (!rotations.empty()) {
+    symmetry.kind = Symmetry::Kind::kDiscrete;
+  } else {
+    Expected("symmetry", "expected continuous, discrete or half_turns_about", value);
+  }
+  symmetry.rotations = std::move(rotations);
+  if (value.contains("origin"))
+    symmetry.origin = scale * ReadVector3(value["origin"], "symmetry.origin");
+  return symmetry;
+}
+
+// BOP models_info: symmetries_continuous [{axis, offset}], symmetries_discrete [[16 values]].
+// A transform x -> R x + t is a turn about a point o when t = (I - R) o; the point common to all
+// of them (and on the continuous axis) becomes the origin.
+Symmetry ParseBopForm(const json& value, double scale) {
+  RejectUnknownSymmetryKeys(value, {"symmetries_continuous", "symmetries_discrete"});
+  Symmetry symmetry;
+  std::vector<std::pair<Eigen::Matrix3d, Eigen::Vector3d>> constraints;  // A o = b
+  if (value.contains("symmetries_continuous")) {
+    const json& list = value["symmetries_continuous"];
+    if (!list.is_array() || list.size() > 1)
+      Expected("symmetry.symmetries_continuous",
+               "expected a list with at most one {axis, offset} (several axes: use sphere)", list);
+    if (list.size() == 1) {
+      const std::string key = "symmetry.symmetries_continuous[0]";
+      const json& entry = list[0];
+      if (!entry.is_object() || !entry.contains("axis"))
+        Expected(key, "expected {axis: [x, y, z], offset: [x, y, z]}", entry);
+      for (auto it = entry.begin(); it != entry.end(); ++it)
+        if (it.key() != "axis" && it.key() != "offset")
+          throw OptionError(key + "." + it.key(), "unknown key (known here: axis, offset)");
+      symmetry = Symmetry::Continuous(ReadAxis(entry["axis"], key + ".axis"));
+      const Eigen::Vector3d offset =
+          entry.contains("offset")
+              ? Eigen::Vector3d(ReadVector3(entry["offset"], key + ".offset") * scale)
+              : Eigen::Vector3d::Zero();
+      // The origin lies on the axis through `offset`: (I - a a^T)(o - offset) = 0.
+      const Eigen::Matrix3d across =
+          Eigen::Matrix3d::Identity() - symmetry.axis * symmetry.axis.transpose();
+      constraints.emplace_back(across, across * offset);
+    }
+  }
+  if (value.contains("symmetries_discrete")) {
+    const json& list = value["symmetries_discrete"];
+    if (!list.is_array())
+      Expected("symmetry.symmetries_discrete", "expected a list of 4x4 transforms", list);
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string key = "symmetry.symmetries_discrete[" + std::to_string(i) + "]";
+      const std::vector<double> v =
+          ReadNumbers(list[i], 16, key, "expected a 4x4 transform as 16 row-major values");
+      Eigen::Matrix3d m;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) m(r, c) = v[4 * r + c];
+      const Eigen::Matrix3d rotation = ToRotation(m, key);
+      const Eigen::Vector3d translation = Eigen::Vector3d(v[3], v[7], v[11]) * scale;
+      constraints.emplace_back(Eigen::Matrix3d::Identity() - rotation, translation);
+      AddIfNew(rotation, &symmetry.rotations);
+    }
+  }
+  if (symmetry.kind == Symmetry::Kind::kNone) {
+    if (symmetry.rotations.empty())
+      Expected("symmetry", "expected symmetries_continuous or symmetries_discrete entries", value);
+    symmetry.kind = Symmetry::Kind::kDiscrete;
+  }
+  if (!constraints.empty()) {
+    Eigen::MatrixXd a(3 * constraints.size(), 3);
+    Eigen::VectorXd b(3 * constraints.size());
+    for (size_t i = 0; i < constraints.size(); ++i) {
+      a.block<3, 3>(3 * i, 0) = constraints[i].first;
+      b.segment<3>(3 * i) = constraints[i].second;
+    }
+    const Eigen::Vector3d origin = a.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(b);
+    const double residual = (a * origin - b).cwiseAbs().maxCoeff();
+    if (residual > kOriginTolerance) {
+      throw OptionError("symmetry", fmt::format("expected symmetries about one common point, found "
+                                                "translations {:.1f} mm away from any such point "
+                                                "(evalrun symmetries carry no translation)",
+                                                residual * 1000));
+    }
+    symmetry.origin = origin;
+  }
+  return symmetry;
+}
+
+bool HasExtension(const std::string& file, std::initializer_list<const char*> extensions) {
+  std::string lower = file;
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  for (const char* ext : extensions) {
+    const std::string e(ext);
+    if (lower.size() > e.size() && lower.compare(lower.size() - e.size(), e.size(), e) == 0)
+      return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::string ToString(PrimitiveShape shape) {
+  switch (shape) {
+    case PrimitiveShape::kNone:
+      return "none";
+    case PrimitiveShape::kBox:
+      return "box";
+    case PrimitiveShape::kRoundedBox:
+      return "rounded_box";
+    case PrimitiveShape::kCylinder:
+      return "cylinder";
+    case PrimitiveShape::kCone:
+      return "cone";
+    case PrimitiveShape::kSphere:
+      return "sphere";
+    case PrimitiveShape::kTorus:
+      return "torus";
+  }
+  return "none";
+}
+
+Symmetry ParseSymmetry(const json& value, double scale) {
+  if (value.is_string()) {
+    const std::string name = value.get<std::string>();
+    if (name == "none") return Symmetry::None();
+    if (name == "sphere") return Symmetry::Sphere();
+    if (name == "cube") return Symmetry::Cube();
+  } else if (value.is_object()) {
+    const bool bop =
+        value.contains("symmetries_continuous") || value.contains("symmetries_discrete");
+    return bop ? ParseBopForm(value, scale) : ParseOwnForm(value, scale);
+  }
+  Expected("symmetry",
+           "expected none, sphere, cube, or an object with continuous, discrete, "
+           "half_turns_about or BOP's symmetries_continuous/symmetries_discrete",
+           value);
+}
+
+void ObjectEntry::Check() const {
+  CheckNotEmpty("id", id);
+  for (char c : id) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.')
+      throw OptionError("id", "expected letters, digits, '_', '-' or '.', found \"" + id + "\"");
+  }
+  CheckPositive("scale", scale);
+
+  // Which dimension keys each shape takes; any other dimension given is a mistake.
+  const std::vector<std::pair<const char*, double>> lengths = {{"radius", radius},
+                                                               {"height", height},
+                                                               {"major_radius", major_radius},
+                                                               {"minor_radius", minor_radius},
+                                                               {"edge_radius", edge_radius}};
+  std::vector<std::string> used;
+  switch (shape) {
+    case PrimitiveShape::kNone:
+      break;
+    case PrimitiveShape::kBox:
+      used = {"extent"};
+      break;
+    case PrimitiveShape::kRoundedBox:
+      used = {"extent", "edge_radius"};
+      break;
+    case PrimitiveShape::kCylinder:
+    case PrimitiveShape::kCone:
+      used = {"radius", "height"};
+      break;
+    case PrimitiveShape::kSphere:
+      used = {"radius"};
+      break;
+    case PrimitiveShape::kTorus:
+      used = {"major_radius", "minor_radius"};
+      break;
+  }
+  const auto uses = [&used](const std::string& key) {
+    return std::find(used.begin(), used.end(), key) != used.end();
+  };
+  if (shape == PrimitiveShape::kNone) {
+    if (file.empty()) throw OptionError("shape", "expected a shape or a file, found neither");
+    if (!HasExtension(file, {".obj", ".ply", ".pcd"}))
+      throw OptionError("file", "expected a .obj, .ply or .pcd file, found \"" + file + "\"");
+  } else if (!file.empty()) {
+    throw OptionError("file", "expected either a shape or a file, found both");
+  }
+  const std::string owner =
+      shape == PrimitiveShape::kNone ? "a model file" : "shape " + ToString(shape);
+  for (const auto& [key, value] : lengths) {
+    if (uses(key)) {
+      CheckPositive(key, value);
+    } else if (value != 0) {
+      throw OptionError(key, fmt::format("expected no {} for {}, found {}", key, owner, value));
+    }
+  }
+  if (uses("extent")) {
+    for (int i = 0; i < 3; ++i)
+      CheckPositive(("extent[" + std::to_string(i) + "]").c_str(), extent[i]);
+  } else if (extent != Eigen::Vector3d::Zero()) {
+    throw OptionError("extent", "expected no extent for " + owner + ", found one");
+  }
+  if (shape == PrimitiveShape::kRoundedBox && !(2 * edge_radius < extent.minCoeff())) {
+    throw OptionError("edge_radius", fmt::format("expected less than half the smallest extent "
+                                                 "({}), found {}",
+                                                 extent.minCoeff() / 2, edge_radius));
+  }
+  if (shape == PrimitiveShape::kTorus && !(minor_radius < major_radius)) {
+    throw OptionError("minor_radius", fmt::format("expected less than major_radius ({}) so the "
+                                                  "torus does not cut itself, found {}",
+                                                  major_radius, minor_radius));
+  }
+  if (!color.empty()) {
+    if (color.size() != 3)
+      throw OptionError("color",
+                        fmt::format("expected [r, g, b], found a list of {}", color.size()));
+    for (int c : color)
+      if (c < 0 || c > 255)
+        throw OptionError("color", fmt::format("expected values in 0..255, found {}", c));
+  }
+  if (!(splat_radius >= 0 && splat_radius < 1))
+    throw OptionError("splat_radius",
+                      fmt::format("expected metres in [0, 1), found {}", splat_radius));
+  ParseSymmetry(symmetry, scale);  // validated here, so the key path reaches the error
+}
+
+void ManifestOptions::Check() const {
+  CheckNotEmpty("name", name);
+  if (objects.empty()) throw OptionError("objects", "expected at least one object, found none");
+  std::map<std::string, size_t> first_index;
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const auto [it, inserted] = first_index.emplace(objects[i].id, i);
+    if (!inserted) {
+      throw OptionError(fmt::format("objects[{}].id", i),
+                        fmt::format("expected a unique id, found \"{}\" again (first at "
+                                    "objects[{}])",
+                                    objects[i].id, it->second));
+    }
+  }
+}
+
+}  // namespace evalrun

@@ -1,0 +1,107 @@
+#pragma once
+
+// The typed form of a dataset manifest (datasets/*.json|yaml). Read with ReadOptions, so wrong
+// types and unknown keys are one-line errors naming file and key path, and documented for
+// `evalrun list options` by DocumentOptions<ManifestOptions>("dataset").
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "config/fields.h"
+#include "geometry/symmetry.h"
+
+namespace evalrun {
+
+// Generated shapes, each centred at its bounding-box centre with z up (cylinder, cone and torus
+// axes along z, the cone's apex at +z).
+enum class PrimitiveShape { kNone, kBox, kRoundedBox, kCylinder, kCone, kSphere, kTorus };
+
+std::string ToString(PrimitiveShape shape);
+
+struct TessellationOptions {
+  // 0.05 mm keeps a 5 cm sphere's triangles within half the 0.1 mm the renderer tests allow.
+  double max_chord_error = 5e-5;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v("max_chord_error", max_chord_error,
+      "largest distance between a generated curved surface and its triangles, metres");
+  }
+  void Check() const { CheckRange("max_chord_error", max_chord_error, 1e-6, 1e-2); }
+};
+
+// One entry of `objects`. Either `shape` with its dimensions or `file`. Lengths (dimensions,
+// symmetry origins) are in the model's units; `scale` converts them, and the file, to metres.
+struct ObjectEntry {
+  std::string id;
+  std::string file;
+  PrimitiveShape shape = PrimitiveShape::kNone;
+  Eigen::Vector3d extent = Eigen::Vector3d::Zero();
+  double radius = 0;
+  double height = 0;
+  double major_radius = 0;
+  double minor_radius = 0;
+  double edge_radius = 0;
+  double scale = 1;
+  std::vector<int> color;
+  nlohmann::json symmetry = "none";
+  bool recenter = false;
+  double splat_radius = 0;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v("id", id, "object id: letters, digits, '_', '-', '.'; unique in the manifest");
+    v("file", file, "model file (.obj, .ply, .pcd), relative to the manifest");
+    v("shape", shape, "generated primitive instead of a file",
+      {{"box", PrimitiveShape::kBox},
+       {"rounded_box", PrimitiveShape::kRoundedBox},
+       {"cylinder", PrimitiveShape::kCylinder},
+       {"cone", PrimitiveShape::kCone},
+       {"sphere", PrimitiveShape::kSphere},
+       {"torus", PrimitiveShape::kTorus}});
+    v("extent", extent, "box, rounded_box: size along x, y, z");
+    v("radius", radius, "cylinder, cone (base), sphere: radius");
+    v("height", height, "cylinder, cone: height along z");
+    v("major_radius", major_radius, "torus: distance from its axis to the tube centre");
+    v("minor_radius", minor_radius, "torus: tube radius");
+    v("edge_radius", edge_radius, "rounded_box: radius of the rounded edges and corners");
+    v("scale", scale, "factor from the model's units to metres (0.001 for millimetres)");
+    v("color", color,
+      "[r, g, b] 0..255: colour of a primitive or of a mesh without texture or vertex colours");
+    v("symmetry", symmetry,
+      "none, sphere, cube, {continuous: axis, discrete: [...], origin: point}, "
+      "{discrete: [[9 values]...]}, {half_turns_about: [axes]}, or BOP's "
+      "{symmetries_continuous, symmetries_discrete}");
+    v("recenter", recenter, "move the model so its bounding-box centre is the origin");
+    v("splat_radius", splat_radius, "point clouds: splat radius, metres (0: from point spacing)");
+  }
+  void Check() const;
+};
+
+struct ManifestOptions {
+  std::string name;
+  std::string description;
+  TessellationOptions tessellation;
+  std::vector<ObjectEntry> objects;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v("name", name, "dataset name, as reports show it");
+    v("description", description, "what the dataset is and where it comes from");
+    v("tessellation", tessellation, "how finely generated primitives are triangulated");
+    v("objects", objects, "the objects, in the order reports list them");
+  }
+  void Check() const;  // a name, at least one object, unique ids
+};
+
+// The manifest's `symmetry` value of an object. `scale` converts origins and BOP offsets to
+// metres. Throws OptionError with a key relative to the object ("symmetry.discrete[1]").
+// A continuous symmetry may carry extra discrete rotations (BOP lists symmetries_discrete
+// beside symmetries_continuous): a cylinder is {continuous: [0,0,1], discrete: [half turn
+// about x]}, and its symmetry set is every turn about the axis times each listed rotation.
+Symmetry ParseSymmetry(const nlohmann::json& value, double scale);
+
+}  // namespace evalrun

@@ -1,0 +1,60 @@
+#pragma once
+
+#include <cstddef>
+#include <limits>
+#include <vector>
+
+#include "metrics/score.h"
+
+namespace evalrun {
+
+// Order statistics of a set of values (errors, timings), in the values' unit. Every field is
+// a function of the multiset of values alone: the values are sorted before anything is summed,
+// so shuffling the trials (threads, shards, resume) cannot change a digit. NaN when count is 0.
+struct ErrorStats {
+  size_t count = 0;
+  double mean = std::numeric_limits<double>::quiet_NaN();
+  double median = std::numeric_limits<double>::quiet_NaN();  // mean of the middle two if even
+  double rmse = std::numeric_limits<double>::quiet_NaN();    // sqrt(mean of squares)
+  // Linear interpolation between closest ranks, position 0.95 (n - 1): numpy's default.
+  double p95 = std::numeric_limits<double>::quiet_NaN();
+  double max = std::numeric_limits<double>::quiet_NaN();
+};
+
+// Statistics of `values`; a NaN among them is a caller bug (EVALRUN_CHECK): leave unmeasured
+// values out instead.
+ErrorStats Summarize(std::vector<double> values);
+
+// The linear-interpolation percentile (0..100) of values sorted ascending; NaN when empty.
+double PercentileOfSorted(const std::vector<double>& sorted, double percent);
+
+// One row of summary.json: the trials of one descriptor under one condition.
+struct RowSummary {
+  size_t n_trials = 0;   // all trials, failed ones included
+  size_t n_failed = 0;   // produced no prediction
+  size_t n_correct = 0;  // top-1 correct
+  size_t n_pose_ok = 0;
+  // Trials behind the error statistics: not failed, top-1 correct, with a pose. Errors of a
+  // wrong object's pose are measured in a different model's frame and mean nothing, so they
+  // stay in trials.csv and out of the statistics.
+  size_t n_pose_scored = 0;
+
+  // Higher is better. Over all trials, failed ones counting as wrong (a method that gives no
+  // answer gets no credit). NaN for an empty row.
+  double recognition_rate = std::numeric_limits<double>::quiet_NaN();   // top-1
+  double pose_success_rate = std::numeric_limits<double>::quiet_NaN();  // n_pose_ok / n_trials
+  double pose_success_rate_of_correct = std::numeric_limits<double>::quiet_NaN();  // / n_correct
+  std::vector<double> top_k_rates;  // [k - 1]: the top-k recognition rate, k = 1 .. max_k
+
+  // Lower is better; over the n_pose_scored trials, skipping NaN values (ADD without model
+  // points; a degenerate estimated pose, which never counts as pose_ok either).
+  ErrorStats rot_err_deg;
+  ErrorStats trans_err_mm;
+  ErrorStats add_mm;
+  ErrorStats adds_mm;
+  ErrorStats add_or_adds_mm;
+};
+
+RowSummary AggregateTrials(const std::vector<TrialScore>& trials, int max_k = 1);
+
+}  // namespace evalrun

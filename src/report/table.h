@@ -1,0 +1,22 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace evalrun {
+
+// A plain table of text cells; the writers below give it each output format.
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::vector<bool> right_align;  // per column; numbers read better right-aligned
+
+  void AddRow(std::vector<std::string> cells) { rows.push_back(std::move(cells)); }
+};
+
+// GitHub-flavoured Markdown, columns padded so the text form is readable in a terminal too.
+std::string ToMarkdown(const Table& table);
+// RFC 4180 CSV: cells with commas, quotes or newlines are quoted.
+std::string ToCsv(const Table& table);
+
+}  // namespace evalrun

@@ -1,0 +1,112 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "config/check.h"
+#include "config/document.h"
+#include "geometry/view_sampling.h"
+#include "render/camera.h"
+#include "render/renderer.h"
+
+namespace evalrun {
+
+// A set of camera views per object. Degrees and metres here (configs are written by people);
+// radians inside.
+struct ViewSetOptions {
+  enum class Sampler { kGrid, kFibonacci, kRandom };
+  Sampler sampler = Sampler::kGrid;
+  // grid: the VCSH paper's rings (7 rings 10..70 deg, 2 deg azimuth, 0.8 m = 1,260 views).
+  double first_elevation_deg = 10;
+  double elevation_step_deg = 10;
+  int elevation_count = 7;
+  double azimuth_step_deg = 2;
+  double distance = 0.8;
+  // fibonacci and random
+  int count = 100;
+  double min_elevation_deg = -90;  // fibonacci: drop directions below this elevation
+  std::vector<double> azimuth_deg{0, 360};
+  std::vector<double> elevation_deg{0, 90};
+  std::vector<double> roll_deg{0, 0};
+  std::vector<double> distance_range{0.8, 0.8};
+
+  template <class V>
+  void VisitFields(V& v) {
+    v("sampler", sampler, "how views are placed",
+      {{"grid", Sampler::kGrid}, {"fibonacci", Sampler::kFibonacci}, {"random", Sampler::kRandom}});
+    v("first_elevation_deg", first_elevation_deg, "grid: elevation of the lowest ring, degrees");
+    v("elevation_step_deg", elevation_step_deg, "grid: spacing of the rings, degrees");
+    v("elevation_count", elevation_count, "grid: number of rings");
+    v("azimuth_step_deg", azimuth_step_deg, "grid: azimuth spacing within a ring, degrees");
+    v("distance", distance, "grid and fibonacci: camera distance to the model origin, metres");
+    v("count", count, "fibonacci and random: views per object");
+    v("min_elevation_deg", min_elevation_deg, "fibonacci: drop directions below this, degrees");
+    v("azimuth_deg", azimuth_deg, "random: [min, max] azimuth, degrees");
+    v("elevation_deg", elevation_deg, "random: [min, max] elevation, degrees");
+    v("roll_deg", roll_deg, "random: [min, max] in-plane roll, degrees");
+    v("distance_range", distance_range, "random: [min, max] camera distance, metres");
+  }
+  void Check() const;
+
+  // The views for one object; random views draw from `rng`.
+  std::vector<ViewPoint> Generate(Rng& rng) const;
+};
+
+struct OutputOptions {
+  std::string folder;  // default results/<name>, relative to the working directory
+  bool write_views = false;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v("folder", folder, "where results go (default results/<name>; --out overrides)");
+    v("write_views", write_views,
+      "also write every rendered view (rgb/depth/mask/cloud/view.json) under views/");
+  }
+};
+
+// An experiment config (JSON or YAML). Paths are relative to the config file.
+struct ExperimentOptions {
+  std::string name;
+  uint64_t seed = 1;
+  std::string dataset;
+  std::vector<std::string> objects;  // empty: every object of the dataset
+  Intrinsics camera;
+  RenderOptions render;
+  Lighting lighting;
+  ViewSetOptions train;
+  ViewSetOptions test = DefaultTestViews();
+  OutputOptions output;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v("name", name, "experiment name: names the results folder and the tables");
+    v("seed", seed, "experiment seed: every random draw derives from it");
+    v("dataset", dataset, "dataset manifest (datasets/*.json|yaml), relative to this config");
+    v("objects", objects, "object ids to use (empty: all objects of the dataset)");
+    v("camera", camera, "pinhole intrinsics (default Kinect v1, 640x480, f = 525)");
+    v("render", render, "renderer settings");
+    v("lighting", lighting, "scene lighting for every rendered view");
+    v("train", train, "training views per object (default: the VCSH grid, 1,260 views)");
+    v("test", test, "test views per object (default: 100 random off-grid views)");
+    v("output", output, "output settings");
+  }
+  void Check() const;
+
+  static ViewSetOptions DefaultTestViews();
+};
+
+// A loaded experiment: its options with paths resolved, and the document it came from.
+struct Experiment {
+  ExperimentOptions options;
+  Document document;
+  std::string config_path;
+  std::string dataset_path;  // resolved against the config's folder
+  std::string hash;          // of the resolved options: names the run in manifest.json
+};
+
+// Loads a config, applies --set overrides, reads and checks the options. Throws InputError.
+Experiment LoadExperiment(const std::string& config_path,
+                          const std::vector<std::string>& overrides);
+
+}  // namespace evalrun

@@ -1,0 +1,21 @@
+#pragma once
+
+#include <string>
+#include <string_view>
+
+namespace evalrun {
+
+// Writes `content` to a temporary file beside `path` and renames it over `path`, so a reader
+// (or a killed run) only ever sees the old file or the complete new one. Creates parent
+// folders. Throws InputError naming the path on failure.
+void WriteFileAtomic(const std::string& path, std::string_view content);
+
+// Whole file as bytes; throws InputError naming the path when it cannot be read.
+std::string ReadFile(const std::string& path);
+
+// The folder part of a path ("" for a bare name) and a path resolved against a base folder
+// (absolute paths are kept as they are).
+std::string ParentFolder(const std::string& path);
+std::string ResolvePath(const std::string& base_folder, const std::string& path);
+
+}  // namespace evalrun

@@ -1,0 +1,22 @@
+#pragma once
+
+#include <chrono>
+
+namespace evalrun {
+
+// Wall-clock stopwatch on a monotonic clock.
+class Timer {
+ public:
+  Timer() : start_(Clock::now()) {}
+  void Restart() { start_ = Clock::now(); }
+  double ElapsedMs() const {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start_).count();
+  }
+  double ElapsedSeconds() const { return ElapsedMs() / 1000.0; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point start_;
+};
+
+}  // namespace evalrun

@@ -1,0 +1,30 @@
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+include(GoogleTest)
+
+# evalrun_test(NAME SOURCES ... DEPS ...): one GoogleTest binary registered test by test.
+function(evalrun_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE ${EVALRUN_WARNINGS})
+  target_compile_definitions(${name} PRIVATE EVALRUN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                             EVALRUN_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
+                       WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES TIMEOUT 300)
+endfunction()
+
+# evalrun_benchmark(NAME SOURCES ... DEPS ...): Google Benchmark binaries; built, not run by ctest.
+function(evalrun_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE ${EVALRUN_WARNINGS})
+  target_compile_definitions(${name} PRIVATE EVALRUN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} benchmark::benchmark)
+endfunction()
+
+foreach(folder util geometry config dataset render perturb preprocess descriptors match metrics runner report cli bench)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/CMakeLists.txt)
+    add_subdirectory(${folder})
+  endif()
+endforeach()

@@ -1,0 +1,4 @@
+evalrun_benchmark(render_bench
+  SOURCES render_bench.cc
+  DEPS evalrun_render evalrun_preprocess evalrun_render_test_objects evalrun_geometry
+       evalrun_util)

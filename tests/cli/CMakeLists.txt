@@ -1,0 +1,2 @@
+evalrun_test(cli_test SOURCES cli_test.cc DEPS nlohmann_json::nlohmann_json)
+add_dependencies(cli_test evalrun)

@@ -1,0 +1,1 @@
+evalrun_test(geometry_test SOURCES geometry_test.cc DEPS evalrun_geometry)
