@@ -16,6 +16,7 @@
 #include "config/fields.h"
 #include "dataset/catalog.h"
 #include "dataset/manifest.h"
+#include "perturb/perturbation.h"
 #include "preprocess/view_io.h"
 #include "render/renderer.h"
 #include "report/catalog_report.h"
@@ -25,6 +26,7 @@
 #include "util/error.h"
 #include "util/log.h"
 #include "util/process.h"
+#include "util/random.h"
 
 namespace evalrun {
 namespace {
@@ -120,11 +122,19 @@ int Render(const RenderArguments& args) {
   const ObjectModel& object = catalog.Find(args.object);
   ViewPoint view_point{args.azimuth_deg * kDegToRad, args.elevation_deg * kDegToRad, args.distance,
                        args.roll_deg * kDegToRad};
+  // The config's test-view perturbations apply here too, seeded from its seed and the object.
+  const PerturbationChain chain = CreatePerturbationChain(options.perturb);
+  RenderSetup setup{CamFromModelForView(view_point), options.lighting};
+  PerturbationRecord record;
+  Rng before = MakeRng(options.seed, {"render-perturb-before", object.id});
+  chain.BeforeRender(&setup, &record, before);
   auto renderer = CreateOsmesaRenderer(options.camera, options.render);
   RenderedView view;
-  renderer->Render(object, CamFromModelForView(view_point), options.lighting, &view);
+  renderer->Render(object, setup.cam_from_model, setup.lighting, &view);
   view.object_id = object.id;
-  WriteViewFiles(view, options.lighting, args.out);
+  Rng after = MakeRng(options.seed, {"render-perturb-after", object.id});
+  chain.Apply(&view, &record, after);
+  WriteViewFiles(view, setup.lighting, args.out);
   std::cout << fmt::format("{}: {} pixels covered, written to {}\n", object.id,
                            view.CountMaskPixels(), args.out);
   return kExitOk;
@@ -147,6 +157,9 @@ void PrintOptionDocs() {
   std::cout << "Experiment config keys (JSON or YAML; `extends: base.json` starts from another "
                "config; `--set key.path=value` overrides any of them):\n\n";
   PrintFieldDocs(DocumentOptions<ExperimentOptions>());
+  std::cout << "\nPerturbation types and their options (entries of `perturb`: "
+               "{\"type\": T, ...options}; sweep axes perturb.<type>.<option>):\n\n";
+  PrintFieldDocs(DocumentPerturbations());
   std::cout << "\nDataset manifest keys (datasets/*.json|yaml; see datasets/README.md):\n\n";
   PrintFieldDocs(DocumentOptions<ManifestOptions>());
 }

@@ -33,6 +33,14 @@ Stats Summarise(std::vector<double> values) {
   return s;
 }
 
+// "occlusion.fraction=0.2501;kinect_noise.dropped=0.013": what a view's perturbations achieved.
+std::string PerturbationText(const std::map<std::string, double>& values) {
+  std::string text;
+  for (const auto& [key, value] : values)
+    text += fmt::format("{}{}={:.6g}", text.empty() ? "" : ";", key, value);
+  return text;
+}
+
 struct ObjectViewStats {
   size_t views = 0, empty_views = 0;
   Stats pixels, points, render_ms, backproject_ms;
@@ -100,21 +108,23 @@ std::string CatalogSummaryMarkdown(const CatalogRunResult& result) {
 void WriteCatalogReport(const Experiment& experiment, const RunContext& context,
                         const CatalogRunResult& result, const std::string& folder) {
   Table views;
-  views.header = {"object",        "view_set",     "view",         "azimuth_deg",
-                  "elevation_deg", "roll_deg",     "distance_mm",  "mask_pixels",
-                  "points",        "depth_min_mm", "depth_max_mm", "mean_r",
-                  "mean_g",        "mean_b",       "t_render_ms",  "t_backproject_ms"};
+  views.header = {"object",        "view_set",        "view",         "azimuth_deg",
+                  "elevation_deg", "roll_deg",        "distance_mm",  "mask_pixels",
+                  "points",        "depth_min_mm",    "depth_max_mm", "mean_r",
+                  "mean_g",        "mean_b",          "perturbation", "t_render_ms",
+                  "t_perturb_ms",  "t_backproject_ms"};
   for (const ViewRecord& v : result.views) {
-    views.AddRow({v.object, v.view_set, std::to_string(v.view),
-                  fmt::format("{:.3f}", v.view_point.azimuth * kRadToDeg),
-                  fmt::format("{:.3f}", v.view_point.elevation * kRadToDeg),
-                  fmt::format("{:.3f}", v.view_point.roll * kRadToDeg),
-                  fmt::format("{:.1f}", v.view_point.distance * 1000),
-                  std::to_string(v.mask_pixels), std::to_string(v.points),
-                  fmt::format("{:.1f}", v.depth_min * 1000),
-                  fmt::format("{:.1f}", v.depth_max * 1000), fmt::format("{:.1f}", v.mean_rgb[0]),
-                  fmt::format("{:.1f}", v.mean_rgb[1]), fmt::format("{:.1f}", v.mean_rgb[2]),
-                  fmt::format("{:.3f}", v.t_render_ms), fmt::format("{:.3f}", v.t_backproject_ms)});
+    views.AddRow(
+        {v.object, v.view_set, std::to_string(v.view),
+         fmt::format("{:.3f}", v.view_point.azimuth * kRadToDeg),
+         fmt::format("{:.3f}", v.view_point.elevation * kRadToDeg),
+         fmt::format("{:.3f}", v.view_point.roll * kRadToDeg),
+         fmt::format("{:.1f}", v.view_point.distance * 1000), std::to_string(v.mask_pixels),
+         std::to_string(v.points), fmt::format("{:.1f}", v.depth_min * 1000),
+         fmt::format("{:.1f}", v.depth_max * 1000), fmt::format("{:.1f}", v.mean_rgb[0]),
+         fmt::format("{:.1f}", v.mean_rgb[1]), fmt::format("{:.1f}", v.mean_rgb[2]),
+         PerturbationText(v.perturbation), fmt::format("{:.3f}", v.t_render_ms),
+         fmt::format("{:.3f}", v.t_perturb_ms), fmt::format("{:.3f}", v.t_backproject_ms)});
   }
 
   const auto stats = PerObject(result);

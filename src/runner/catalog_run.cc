@@ -5,6 +5,7 @@
 #include <cmath>
 #include <memory>
 #include <mutex>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -31,16 +32,18 @@ void Measure(const RenderedView& view, const Cloud& cloud, ViewRecord* record) {
   record->points = cloud.valid_count;
   double sum[3] = {0, 0, 0};
   double depth_min = 0, depth_max = 0;
-  size_t covered = 0;
+  size_t covered = 0, with_depth = 0;
   for (int y = view.y_begin; y < view.y_end; ++y) {
     for (int x = view.x_begin; x < view.x_end; ++x) {
       const size_t i = static_cast<size_t>(y) * view.width() + x;
       if (!view.mask[i]) continue;
-      const double z = view.depth[i];
-      depth_min = covered == 0 ? z : std::min(depth_min, z);
-      depth_max = covered == 0 ? z : std::max(depth_max, z);
-      for (int c = 0; c < 3; ++c) sum[c] += view.rgb[3 * i + c];
       ++covered;
+      for (int c = 0; c < 3; ++c) sum[c] += view.rgb[3 * i + c];
+      const double z = view.depth[i];
+      if (!(z > 0)) continue;  // dropout leaves object pixels without depth
+      depth_min = with_depth == 0 ? z : std::min(depth_min, z);
+      depth_max = with_depth == 0 ? z : std::max(depth_max, z);
+      ++with_depth;
     }
   }
   record->depth_min = depth_min;
@@ -87,7 +90,7 @@ CatalogRunResult RunCatalog(const Experiment& experiment, const Catalog& catalog
   // bound to the thread that made them current).
   ParallelFor(static_cast<size_t>(result.threads), result.threads, [&](size_t, int) {
     std::unique_ptr<Renderer> renderer = CreateOsmesaRenderer(options.camera, options.render);
-    RenderedView view;
+    RenderedView clean, perturbed;
     Cloud cloud;
     for (size_t j = next.fetch_add(1); j < jobs.size(); j = next.fetch_add(1)) {
       const Job& job = jobs[j];
@@ -97,16 +100,35 @@ CatalogRunResult RunCatalog(const Experiment& experiment, const Catalog& catalog
       record.view_set = job.view_set;
       record.view = job.view;
       record.view_point = job.view_point;
+      const bool is_test = std::string_view(job.view_set) == "test";
+      const std::string view_name = std::to_string(job.view);
+      RenderSetup setup{CamFromModelForView(job.view_point), options.lighting};
+      PerturbationRecord perturbation;
       Timer timer;
-      renderer->Render(object, CamFromModelForView(job.view_point), options.lighting, &view);
-      view.object_id = object.id;
+      if (is_test) {
+        // Separate streams before and after rendering: skipping one never shifts the other.
+        Rng rng = MakeRng(options.seed, {"perturb-before", object.id, view_name});
+        experiment.perturb->BeforeRender(&setup, &perturbation, rng);
+      }
+      renderer->Render(object, setup.cam_from_model, setup.lighting, &clean);
+      clean.object_id = object.id;
       record.t_render_ms = timer.ElapsedMs();
+      const RenderedView* view = &clean;
+      if (is_test && !experiment.perturb->empty()) {
+        timer.Restart();
+        Rng rng = MakeRng(options.seed, {"perturb-after", object.id, view_name});
+        // A copy: the renderer clears only what it drew last, and noise reaches the background.
+        experiment.perturb->Apply(clean, &perturbed, &perturbation, rng);
+        record.t_perturb_ms = timer.ElapsedMs();
+        view = &perturbed;
+      }
+      record.perturbation = perturbation.values;
       timer.Restart();
-      BackProject(view, &cloud);
+      BackProject(*view, &cloud);
       record.t_backproject_ms = timer.ElapsedMs();
-      Measure(view, cloud, &record);
+      Measure(*view, cloud, &record);
       if (!settings.views_folder.empty()) {
-        WriteViewFiles(view, options.lighting,
+        WriteViewFiles(*view, setup.lighting,
                        fmt::format("{}/{}/{}_{:04d}", settings.views_folder, object.id,
                                    job.view_set, job.view));
       }

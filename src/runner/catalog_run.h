@@ -1,5 +1,6 @@
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -20,7 +21,9 @@ struct ViewRecord {
   double depth_min = 0, depth_max = 0;  // metres, over covered pixels (0 when none)
   double mean_rgb[3] = {0, 0, 0};       // over covered pixels
   double t_render_ms = 0;
+  double t_perturb_ms = 0;
   double t_backproject_ms = 0;
+  std::map<std::string, double> perturbation;  // what the test view's perturbations achieved
 };
 
 // Per object: what the model is and how its views came out.
@@ -50,7 +53,8 @@ struct CatalogRunResult {
 };
 
 // Renders every train and test view of every catalog object and measures it: the
-// foundation's real workload (and the renderer's throughput in the run's own numbers).
+// foundation's real workload (and the renderer's throughput in the run's own numbers). Test
+// views go through the experiment's perturbation chain, seeded per (object, view).
 CatalogRunResult RunCatalog(const Experiment& experiment, const Catalog& catalog,
                             const CatalogRunSettings& settings);
 

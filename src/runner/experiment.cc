@@ -96,10 +96,14 @@ Experiment LoadExperiment(const std::string& config_path,
   experiment.document = LoadDocument(config_path);
   for (const std::string& assignment : overrides) ApplyOverride(assignment, &experiment.document);
   experiment.options = ReadOptions<ExperimentOptions>(experiment.document);
+  experiment.perturb = std::make_shared<const PerturbationChain>(
+      CreatePerturbationChain(experiment.document, experiment.options.perturb, "perturb"));
   // The dataset path is relative to the file that named it (a base config or the CLI's cwd).
   const std::string& origin = experiment.document.OriginOf("dataset");
   const std::string base = origin == "--set" ? "" : ParentFolder(origin);
   experiment.dataset_path = ResolvePath(base, experiment.options.dataset);
+  // The resolved chain (defaults filled in) replaces the raw list, for manifest.json and hash.
+  experiment.options.perturb = experiment.perturb->ToJson();
   experiment.hash = Hasher().Add(WriteOptions(experiment.options).dump()).HexDigest();
   return experiment;
 }

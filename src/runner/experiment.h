@@ -1,12 +1,14 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "config/check.h"
 #include "config/document.h"
 #include "geometry/view_sampling.h"
+#include "perturb/perturbation.h"
 #include "render/camera.h"
 #include "render/renderer.h"
 
@@ -76,6 +78,9 @@ struct ExperimentOptions {
   Lighting lighting;
   ViewSetOptions train;
   ViewSetOptions test = DefaultTestViews();
+  // An ordered list of {"type": ..., options} applied to test views (src/perturb/); parsed
+  // into a chain by LoadExperiment so a bad entry fails before any work.
+  nlohmann::json perturb = nlohmann::json::array();
   OutputOptions output;
 
   template <class V>
@@ -89,6 +94,10 @@ struct ExperimentOptions {
     v("lighting", lighting, "scene lighting for every rendered view");
     v("train", train, "training views per object (default: the VCSH grid, 1,260 views)");
     v("test", test, "test views per object (default: 100 random off-grid views)");
+    v("perturb", perturb,
+      "perturbations of the test views, in order: [{\"type\": \"depth_noise\", \"sigma_mm\": 2}, "
+      "...] "
+      "(types and options: the perturb.* keys below)");
     v("output", output, "output settings");
   }
   void Check() const;
@@ -103,6 +112,7 @@ struct Experiment {
   std::string config_path;
   std::string dataset_path;  // resolved against the config's folder
   std::string hash;          // of the resolved options: names the run in manifest.json
+  std::shared_ptr<const PerturbationChain> perturb;  // from options.perturb, never null
 };
 
 // Loads a config, applies --set overrides, reads and checks the options. Throws InputError.

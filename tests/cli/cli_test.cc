@@ -131,8 +131,8 @@ TEST_F(CliTest, RunWritesResultsIdenticalForAnyThreadCount) {
     std::stringstream in(csv), out;
     std::string line;
     while (std::getline(in, line)) {
-      // The last two columns are timings.
-      for (int i = 0; i < 2; ++i) line = line.substr(0, line.rfind(','));
+      // The last three columns are timings.
+      for (int i = 0; i < 3; ++i) line = line.substr(0, line.rfind(','));
       out << line << "\n";
     }
     return out.str();
@@ -145,6 +145,32 @@ TEST_F(CliTest, RunWritesResultsIdenticalForAnyThreadCount) {
   EXPECT_EQ(manifest["threads"], 1);
   EXPECT_EQ(manifest["config"]["camera"]["fx"], 525.0);
   EXPECT_FALSE(manifest["config_hash"].get<std::string>().empty());
+}
+
+TEST_F(CliTest, PerturbationsApplyToTestViewsOnly) {
+  const std::string config =
+      SmallConfig("perturbed.json", R"(, "perturb": [{"type": "occlusion", "fraction": 0.3}])");
+  const Result r = Run(config + " --quiet --out " + (folder_ / "p").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::stringstream csv(Slurp(folder_ / "p" / "views.csv"));
+  std::string line;
+  std::getline(csv, line);
+  int test_rows = 0, train_rows = 0;
+  while (std::getline(csv, line)) {
+    const bool is_test = line.find(",test,") != std::string::npos;
+    const size_t at = line.find("occlusion.fraction=");
+    EXPECT_EQ(is_test, at != std::string::npos) << line;
+    if (at != std::string::npos) {  // the achieved fraction, recorded per view
+      EXPECT_NEAR(std::stod(line.substr(at + 19)), 0.3, 0.01) << line;
+    }
+    (is_test ? test_rows : train_rows)++;
+  }
+  EXPECT_EQ(test_rows, 2 * 3);
+  EXPECT_EQ(train_rows, 2 * 8);
+  // A bad perturbation is rejected before any work, naming the key.
+  ExpectOneLineError(Run(SmallConfig("bad_perturb.json",
+                                     R"(, "perturb": [{"type": "occlusion", "fraction": 2}])")),
+                     "bad_perturb.json: perturb[0].fraction: expected a value in");
 }
 
 TEST_F(CliTest, RenderWritesTheViewFiles) {
