@@ -19,7 +19,7 @@ endif()
 option(EVALRUN_BUILD_TESTS "Build the unit tests and benchmarks" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(PCL 1.13 REQUIRED COMPONENTS common io features filters search kdtree)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io features filters search kdtree surface)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)

@@ -1,7 +1,8 @@
 // OSMesa (llvmpipe) back-end of Renderer: a GL 3.3 core context per renderer drawing into a
 // framebuffer object with an RGBA8 colour target, an R32F target carrying metric camera-frame z
 // and a depth buffer. Only the projected bounding box of the object is cleared, drawn and read
-// back, straight into the caller's full-size buffers.
+// back, straight into the caller's full-size buffers. Scene renders draw several objects and
+// tell them apart by an instance id written to the colour target's alpha channel.
 
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/gl.h>
@@ -134,6 +135,7 @@ uniform vec4 u_light_vector[8];  // towards a directional light (unit), or a poi
 uniform vec3 u_light_color[8];   // colour * intensity
 uniform float u_specular;
 uniform float u_shininess;
+uniform float u_instance;  // (1 + object index) / 255 in scene renders, read back as alpha
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out float o_depth;
 void main() {
@@ -200,7 +202,7 @@ void main() {
   }
   s += specular ? "  vec3 color = albedo * diffuse + u_specular * specular;\n"
                 : "  vec3 color = albedo * diffuse;\n";
-  s += "  o_color = vec4(clamp(color, 0.0, 1.0), 1.0);\n"
+  s += "  o_color = vec4(clamp(color, 0.0, 1.0), u_instance);\n"
        "  o_depth = z;\n"
        "}\n";
   return s;
@@ -268,7 +270,7 @@ struct Program {
   GLuint id = 0;
   GLint clip_from_model = -1, cam_from_model = -1, window_to_ray = -1, splat_scale = -1,
         base_color = -1, ambient = -1, light_vector = -1, light_color = -1, specular = -1,
-        shininess = -1, texture = -1;
+        shininess = -1, texture = -1, instance = -1;
 };
 
 // An ObjectModel as uploaded to this context.
@@ -370,6 +372,7 @@ Program BuildProgram(int variant, const std::string& light_types, bool specular,
   p.specular = glGetUniformLocation(p.id, "u_specular");
   p.shininess = glGetUniformLocation(p.id, "u_shininess");
   p.texture = glGetUniformLocation(p.id, "u_texture");
+  p.instance = glGetUniformLocation(p.id, "u_instance");
   glUseProgram(p.id);
   if (p.texture >= 0) glUniform1i(p.texture, 0);
   CheckGl("building a shader program");
@@ -418,6 +421,8 @@ class OsmesaRenderer final : public Renderer {
   const Intrinsics& intrinsics() const override { return intrinsics_; }
   void Render(const ObjectModel& object, const Pose& cam_from_model, const Lighting& lighting,
               RenderedView* view) override;
+  void RenderScene(const std::vector<SceneObject>& objects, size_t target, const Lighting& lighting,
+                   RenderedView* view, std::vector<uint8_t>* instance_ids) override;
 
  private:
   void SetUpContext();
@@ -431,7 +436,15 @@ class OsmesaRenderer final : public Renderer {
   void SetUniforms(const Program& program, const ObjectModel& object, const Pose& cam_from_model,
                    const Lighting& lighting, const LightUniforms& lights) const;
   void PrepareView(RenderedView* view);
-  Rect ReadBack(const Rect& scissor, RenderedView* view);
+  // Reads the rectangle back into the view. With `instances` (a full-size buffer) the alpha
+  // channel goes there and the mask marks `target_instance`; without, the mask marks depth.
+  Rect ReadBack(const Rect& scissor, RenderedView* view, uint8_t* instances,
+                uint8_t target_instance);
+  void ClearTargets(const Rect& scissor);
+  void Draw(const GpuObject& gpu, const ObjectModel& object, const Pose& cam_from_model,
+            const Lighting& lighting, const LightUniforms& lights, int instance);
+  void FinishView(const Rect& covered, const ObjectModel& target, const Pose& cam_from_target,
+                  RenderedView* view);
 
   const Intrinsics intrinsics_;
   const RenderOptions options_;
@@ -444,6 +457,7 @@ class OsmesaRenderer final : public Renderer {
   // Keeps the source alive so its address cannot be reused by another texture.
   std::unordered_map<const Texture*, std::pair<std::shared_ptr<const Texture>, GLuint>> textures_;
   LastFill last_fill_;
+  std::vector<uint8_t> instance_scratch_;  // RenderScene's ids when the caller wants none
 };
 
 OsmesaRenderer::OsmesaRenderer(const Intrinsics& intrinsics, const RenderOptions& options)
@@ -808,31 +822,47 @@ void OsmesaRenderer::PrepareView(RenderedView* view) {
   view->intrinsics = intrinsics_;
 }
 
-Rect OsmesaRenderer::ReadBack(const Rect& scissor, RenderedView* view) {
+Rect OsmesaRenderer::ReadBack(const Rect& scissor, RenderedView* view, uint8_t* instances,
+                              uint8_t target_instance) {
   const int w = intrinsics_.width;
   const int sw = scissor.x_end - scissor.x_begin, sh = scissor.y_end - scissor.y_begin;
   const size_t first = static_cast<size_t>(scissor.y_begin) * w + scissor.x_begin;
   glReadBuffer(GL_COLOR_ATTACHMENT0);
   glReadPixels(scissor.x_begin, scissor.y_begin, sw, sh, GL_RGB, GL_UNSIGNED_BYTE,
                view->rgb.data() + 3 * first);
+  if (instances != nullptr) {
+    glReadPixels(scissor.x_begin, scissor.y_begin, sw, sh, GL_ALPHA, GL_UNSIGNED_BYTE,
+                 instances + first);
+  }
   glReadBuffer(GL_COLOR_ATTACHMENT1);
   glReadPixels(scissor.x_begin, scissor.y_begin, sw, sh, GL_RED, GL_FLOAT,
                view->depth.data() + first);
   CheckGl("reading back the view");
 
-  // The mask, and the tight rectangle around it.
+  // The mask, and the tight rectangle around every pixel with depth.
   Rect covered{scissor.x_end, scissor.x_begin, scissor.y_end, scissor.y_begin};
   for (int y = scissor.y_begin; y < scissor.y_end; ++y) {
     const size_t row = static_cast<size_t>(y) * w;
     const float* depth = view->depth.data() + row;
     uint8_t* mask = view->mask.data() + row;
     int x_first = scissor.x_end, x_last = scissor.x_begin - 1;
-    for (int x = scissor.x_begin; x < scissor.x_end; ++x) {
-      const bool hit = depth[x] > 0.0f;
-      mask[x] = hit ? 255 : 0;
-      if (hit) {
-        x_first = std::min(x_first, x);
-        x_last = x;
+    if (instances == nullptr) {
+      for (int x = scissor.x_begin; x < scissor.x_end; ++x) {
+        const bool hit = depth[x] > 0.0f;
+        mask[x] = hit ? 255 : 0;
+        if (hit) {
+          x_first = std::min(x_first, x);
+          x_last = x;
+        }
+      }
+    } else {
+      const uint8_t* instance = instances + row;
+      for (int x = scissor.x_begin; x < scissor.x_end; ++x) {
+        mask[x] = instance[x] == target_instance ? 255 : 0;
+        if (depth[x] > 0.0f) {
+          x_first = std::min(x_first, x);
+          x_last = x;
+        }
       }
     }
     if (x_last >= x_first) {
@@ -843,6 +873,52 @@ Rect OsmesaRenderer::ReadBack(const Rect& scissor, RenderedView* view) {
     }
   }
   return covered.empty() ? Rect{} : covered;
+}
+
+void OsmesaRenderer::ClearTargets(const Rect& scissor) {
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+  glScissor(scissor.x_begin, scissor.y_begin, scissor.x_end - scissor.x_begin,
+            scissor.y_end - scissor.y_begin);
+  // Zero colour (alpha: no instance) and zero depth mean "not covered"; the scissor limits
+  // the clears too.
+  const float zero[4] = {0, 0, 0, 0};
+  const float far_depth = 1.0f;
+  glClearBufferfv(GL_COLOR, 0, zero);
+  glClearBufferfv(GL_COLOR, 1, zero);
+  glClearBufferfv(GL_DEPTH, 0, &far_depth);
+}
+
+void OsmesaRenderer::Draw(const GpuObject& gpu, const ObjectModel& object,
+                          const Pose& cam_from_model, const Lighting& lighting,
+                          const LightUniforms& lights, int instance) {
+  const Program& program = ProgramFor(gpu.variant, lights);
+  glUseProgram(program.id);
+  SetUniforms(program, object, cam_from_model, lighting, lights);
+  // Only scene renders read the alpha channel back.
+  if (instance > 0) glUniform1f(program.instance, static_cast<float>(instance) / 255.0f);
+  if (gpu.texture != 0) {
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, gpu.texture);
+  }
+  glBindVertexArray(gpu.vao);
+  if (object.mesh.is_point_cloud) {
+    glDrawArrays(GL_POINTS, 0, gpu.element_count);
+  } else {
+    glDrawElements(GL_TRIANGLES, gpu.element_count, GL_UNSIGNED_INT, nullptr);
+  }
+  glBindVertexArray(0);
+  CheckGl("drawing");
+}
+
+void OsmesaRenderer::FinishView(const Rect& covered, const ObjectModel& target,
+                                const Pose& cam_from_target, RenderedView* view) {
+  view->cam_from_model = cam_from_target;
+  view->object_id = target.id;
+  view->x_begin = covered.x_begin;
+  view->x_end = covered.x_end;
+  view->y_begin = covered.y_begin;
+  view->y_end = covered.y_end;
+  last_fill_ = {view, view->rgb.data(), view->depth.data(), view->mask.data(), covered};
 }
 
 void OsmesaRenderer::Render(const ObjectModel& object, const Pose& cam_from_model,
@@ -856,39 +932,69 @@ void OsmesaRenderer::Render(const ObjectModel& object, const Pose& cam_from_mode
   PrepareView(view);
   Rect covered;
   if (!scissor.empty()) {
-    const Program& program = ProgramFor(gpu.variant, lights);
-    glUseProgram(program.id);
-    SetUniforms(program, object, cam_from_model, lighting, lights);
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
-    glScissor(scissor.x_begin, scissor.y_begin, scissor.x_end - scissor.x_begin,
-              scissor.y_end - scissor.y_begin);
-    // Zero colour and zero depth mean "not covered"; the scissor limits the clears too.
-    const float zero[4] = {0, 0, 0, 0};
-    const float far_depth = 1.0f;
-    glClearBufferfv(GL_COLOR, 0, zero);
-    glClearBufferfv(GL_COLOR, 1, zero);
-    glClearBufferfv(GL_DEPTH, 0, &far_depth);
-    if (gpu.texture != 0) {
-      glActiveTexture(GL_TEXTURE0);
-      glBindTexture(GL_TEXTURE_2D, gpu.texture);
-    }
-    glBindVertexArray(gpu.vao);
-    if (object.mesh.is_point_cloud) {
-      glDrawArrays(GL_POINTS, 0, gpu.element_count);
-    } else {
-      glDrawElements(GL_TRIANGLES, gpu.element_count, GL_UNSIGNED_INT, nullptr);
-    }
-    glBindVertexArray(0);
-    CheckGl("drawing");
-    covered = ReadBack(scissor, view);
+    ClearTargets(scissor);
+    Draw(gpu, object, cam_from_model, lighting, lights, /*instance=*/0);
+    covered = ReadBack(scissor, view, nullptr, 0);
   }
-  view->cam_from_model = cam_from_model;
-  view->object_id = object.id;
-  view->x_begin = covered.x_begin;
-  view->x_end = covered.x_end;
-  view->y_begin = covered.y_begin;
-  view->y_end = covered.y_end;
-  last_fill_ = {view, view->rgb.data(), view->depth.data(), view->mask.data(), covered};
+  FinishView(covered, object, cam_from_model, view);
+}
+
+void OsmesaRenderer::RenderScene(const std::vector<SceneObject>& objects, size_t target,
+                                 const Lighting& lighting, RenderedView* view,
+                                 std::vector<uint8_t>* instance_ids) {
+  EVALRUN_CHECK(view != nullptr, "RenderScene needs a view to fill");
+  if (objects.empty() || objects.size() > 255) {
+    throw InputError(
+        fmt::format("render scene: expected 1 to 255 objects, found {}", objects.size()));
+  }
+  if (target >= objects.size()) {
+    throw InputError(fmt::format("render scene: target {} is not one of the {} objects", target,
+                                 objects.size()));
+  }
+  for (size_t i = 0; i < objects.size(); ++i) {
+    if (objects[i].object == nullptr) {
+      throw InputError(fmt::format("render scene: objects[{}] has no model", i));
+    }
+  }
+  const Pose& cam_from_target = objects[target].cam_from_model;
+  const LightUniforms lights = CameraFrameLights(lighting, cam_from_target);
+  MakeCurrent();
+  // All uploads first: Upload may throw on a bad mesh, and references into objects_ stay
+  // valid across later insertions.
+  std::vector<const GpuObject*> gpus(objects.size());
+  for (size_t i = 0; i < objects.size(); ++i) gpus[i] = &Upload(*objects[i].object);
+  std::vector<Rect> scissors(objects.size());
+  Rect all{intrinsics_.width, 0, intrinsics_.height, 0};
+  for (size_t i = 0; i < objects.size(); ++i) {
+    scissors[i] = ScissorRect(*gpus[i], objects[i].cam_from_model);
+    if (scissors[i].empty()) continue;
+    all.x_begin = std::min(all.x_begin, scissors[i].x_begin);
+    all.x_end = std::max(all.x_end, scissors[i].x_end);
+    all.y_begin = std::min(all.y_begin, scissors[i].y_begin);
+    all.y_end = std::max(all.y_end, scissors[i].y_end);
+  }
+  const size_t pixels = static_cast<size_t>(intrinsics_.width) * intrinsics_.height;
+  // ReadBack fills only the drawn rectangle: the caller's ids are zeroed whole, the scratch
+  // buffer is read only inside that rectangle.
+  std::vector<uint8_t>* ids = instance_ids != nullptr ? instance_ids : &instance_scratch_;
+  if (instance_ids != nullptr) {
+    instance_ids->assign(pixels, 0);
+  } else if (instance_scratch_.size() != pixels) {
+    instance_scratch_.assign(pixels, 0);
+  }
+  PrepareView(view);
+  Rect covered;
+  if (!all.empty()) {
+    // One scissor for every draw: each object's own rectangle lies inside it.
+    ClearTargets(all);
+    for (size_t i = 0; i < objects.size(); ++i) {
+      if (scissors[i].empty()) continue;
+      Draw(*gpus[i], *objects[i].object, objects[i].cam_from_model, lighting, lights,
+           static_cast<int>(i) + 1);
+    }
+    covered = ReadBack(all, view, ids->data(), static_cast<uint8_t>(target + 1));
+  }
+  FinishView(covered, *objects[target].object, cam_from_target, view);
 }
 
 }  // namespace

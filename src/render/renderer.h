@@ -90,7 +90,9 @@ struct RenderOptions {
 };
 
 // One rendered view. Buffers are row-major, row 0 at the top, and sized width * height (rgb
-// times 3). A pixel the object does not cover has rgb 0, depth 0 and mask 0.
+// times 3). A pixel the object does not cover has rgb 0, depth 0 and mask 0 (in a scene view,
+// see RenderScene, a pixel no object covers has rgb 0 and depth 0, and the mask marks the
+// target object only).
 struct RenderedView {
   Intrinsics intrinsics;
   std::vector<uint8_t> rgb;
@@ -107,6 +109,13 @@ struct RenderedView {
   size_t CountMaskPixels() const;
 };
 
+// One object of a scene: the model (uploaded and cached by address like Render's, so it must
+// outlive the renderer) and where it is.
+struct SceneObject {
+  const ObjectModel* object = nullptr;
+  Pose cam_from_model;
+};
+
 // Renders objects into views. One renderer per thread: it owns a GL context that is bound to
 // the thread that created it and reused across views; objects are uploaded once per renderer
 // and found again by their address, so an ObjectModel must outlive the renderer.
@@ -117,6 +126,15 @@ class Renderer {
   // Fills `view` (its buffers are reused when already the right size, to avoid page faults).
   virtual void Render(const ObjectModel& object, const Pose& cam_from_model,
                       const Lighting& lighting, RenderedView* view) = 0;
+  // Draws several objects into one view with depth testing (a target on a table, occluders).
+  // rgb and depth hold every object; `mask`, `cam_from_model` and `object_id` are those of
+  // objects[target]: the mask marks the target's visible pixels only. The covered rectangle
+  // holds every pixel with depth, whichever object it shows. Model-frame lights move with the
+  // target. `instance_ids`, when given, is resized to width * height and set per pixel to
+  // 1 + the index of the object seen there (0 = none). At most 255 objects.
+  virtual void RenderScene(const std::vector<SceneObject>& objects, size_t target,
+                           const Lighting& lighting, RenderedView* view,
+                           std::vector<uint8_t>* instance_ids = nullptr) = 0;
 };
 
 // The OSMesa (llvmpipe) back-end. Throws std::runtime_error if no context can be created.

@@ -15,3 +15,7 @@ evalrun_test(osmesa_renderer_test
 evalrun_test(vertex_order_test
   SOURCES vertex_order_test.cc
   DEPS evalrun_render)
+
+evalrun_test(scene_render_test
+  SOURCES scene_render_test.cc
+  DEPS evalrun_render evalrun_render_test_objects evalrun_dataset evalrun_geometry evalrun_util)
