@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "preprocess/disjoint_sets.h"
 #include "preprocess/neighbour_grid.h"
 #include "util/error.h"
 
@@ -24,24 +25,6 @@ void CheckFinite(const std::vector<Eigen::Vector3f>& points) {
   for (const Eigen::Vector3f& p : points)
     EVALRUN_CHECK(p.allFinite(), "filters need finite points");
 }
-
-// Union-find with path halving; the root of a set is its smallest index.
-struct DisjointSets {
-  std::vector<uint32_t> parent;
-  explicit DisjointSets(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  uint32_t Find(uint32_t i) {
-    while (parent[i] != i) {
-      parent[i] = parent[parent[i]];
-      i = parent[i];
-    }
-    return i;
-  }
-  void Union(uint32_t a, uint32_t b) {
-    a = Find(a);
-    b = Find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 }  // namespace
 

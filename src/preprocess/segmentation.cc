@@ -5,6 +5,7 @@
 #include <limits>
 #include <numeric>
 
+#include "preprocess/disjoint_sets.h"
 #include "preprocess/pca.h"
 #include "util/error.h"
 #include "util/random.h"
@@ -43,30 +44,6 @@ bool RefinePlane(const std::vector<Eigen::Vector3f>& points, double threshold, P
   plane->offset = -normal.dot(acc.Mean() + origin);
   return true;
 }
-
-// Union-find with path halving; roots are the smallest index of their set, so labels do not
-// depend on the order unions happen in.
-struct DisjointSets {
-  std::vector<uint32_t> parent;
-  explicit DisjointSets(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  uint32_t Find(uint32_t i) {
-    while (parent[i] != i) {
-      parent[i] = parent[parent[i]];
-      i = parent[i];
-    }
-    return i;
-  }
-  void Union(uint32_t a, uint32_t b) {
-    a = Find(a);
-    b = Find(b);
-    if (a == b) return;
-    if (a < b) {
-      parent[b] = a;
-    } else {
-      parent[a] = b;
-    }
-  }
-};
 
 }  // namespace
 
