@@ -49,6 +49,7 @@ TEST(FilesTest, AtomicWriteReplacesWholeFile) {
   }
   EXPECT_EQ(entries, 1);  // no temporary left behind
   EXPECT_THROW(ReadFile(folder + "/missing"), InputError);
+  EXPECT_THROW(ReadFile(folder), InputError);  // a folder, not a file
   EXPECT_THROW(WriteFileAtomic("/proc/evalrun_cannot_write/x", "y"), InputError);
   std::filesystem::remove_all(folder);
 }
