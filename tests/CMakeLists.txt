@@ -17,10 +17,10 @@ endfunction()
 # evalrun_benchmark(NAME SOURCES ... DEPS ...): Google Benchmark binaries; built, not run by ctest.
 function(evalrun_benchmark name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
-  add_executable(${name} ${ARG_SOURCES})
+  add_executable(${name} ${ARG_SOURCES} ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/bench/bench_main.cc)
   target_compile_options(${name} PRIVATE ${EVALRUN_WARNINGS})
   target_compile_definitions(${name} PRIVATE EVALRUN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  target_link_libraries(${name} PRIVATE ${ARG_DEPS} benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} evalrun_util benchmark::benchmark)
 endfunction()
 
 foreach(folder util geometry config dataset render perturb preprocess descriptors match metrics runner report cli bench)

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -98,10 +99,12 @@ struct RenderArguments {
 
 int Render(const RenderArguments& args) {
   ExperimentOptions options;
+  std::shared_ptr<const PerturbationChain> chain;
   std::string dataset_path = args.dataset;
   if (!args.config.empty()) {
     const Experiment experiment = LoadExperiment(args.config, args.overrides);
     options = experiment.options;
+    chain = experiment.perturb;
     if (dataset_path.empty()) dataset_path = experiment.dataset_path;
   } else if (!args.overrides.empty()) {
     // --set without a config applies to an empty one (camera.*, lighting.*, render.*).
@@ -123,17 +126,18 @@ int Render(const RenderArguments& args) {
   ViewPoint view_point{args.azimuth_deg * kDegToRad, args.elevation_deg * kDegToRad, args.distance,
                        args.roll_deg * kDegToRad};
   // The config's test-view perturbations apply here too, seeded from its seed and the object.
-  const PerturbationChain chain = CreatePerturbationChain(options.perturb);
+  if (chain == nullptr)
+    chain = std::make_shared<const PerturbationChain>(CreatePerturbationChain(options.perturb));
   RenderSetup setup{CamFromModelForView(view_point), options.lighting};
   PerturbationRecord record;
   Rng before = MakeRng(options.seed, {"render-perturb-before", object.id});
-  chain.BeforeRender(&setup, &record, before);
+  chain->BeforeRender(&setup, &record, before);
   auto renderer = CreateOsmesaRenderer(options.camera, options.render);
   RenderedView view;
   renderer->Render(object, setup.cam_from_model, setup.lighting, &view);
   view.object_id = object.id;
   Rng after = MakeRng(options.seed, {"render-perturb-after", object.id});
-  chain.Apply(&view, &record, after);
+  chain->Apply(&view, &record, after);
   WriteViewFiles(view, setup.lighting, args.out);
   std::cout << fmt::format("{}: {} pixels covered, written to {}\n", object.id,
                            view.CountMaskPixels(), args.out);

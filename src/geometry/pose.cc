@@ -1,6 +1,5 @@
 #include "geometry/pose.h"
 
-#include <algorithm>
 #include <cmath>
 
 namespace evalrun {
@@ -13,9 +12,16 @@ std::array<double, 16> Pose::ToRowMajor() const {
   return values;
 }
 
+double RotationAngle(const Eigen::Matrix3d& rotation) {
+  // For R = Rot(u, a): R - R^T = 2 sin(a) [u]x and trace(R) = 1 + 2 cos(a).
+  const Eigen::Vector3d twice_sine_axis(rotation(2, 1) - rotation(1, 2),
+                                        rotation(0, 2) - rotation(2, 0),
+                                        rotation(1, 0) - rotation(0, 1));
+  return std::atan2(0.5 * twice_sine_axis.norm(), 0.5 * (rotation.trace() - 1.0));
+}
+
 double RotationAngleBetween(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-  const double cos_angle = ((a.transpose() * b).trace() - 1.0) / 2.0;
-  return std::acos(std::clamp(cos_angle, -1.0, 1.0));
+  return RotationAngle(a.transpose() * b);
 }
 
 }  // namespace evalrun

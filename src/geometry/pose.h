@@ -40,6 +40,11 @@ struct Pose {
   std::array<double, 16> ToRowMajor() const;
 };
 
+// Angle of a rotation matrix, radians in [0, pi]. From atan2(sine, cosine) rather than
+// acos(cosine): acos loses half the digits near 0, so a pose compared with itself would show
+// 1e-6 degrees instead of 0.
+double RotationAngle(const Eigen::Matrix3d& rotation);
+
 // Angle of the rotation between two rotation matrices, in radians, in [0, pi].
 double RotationAngleBetween(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b);
 

@@ -22,14 +22,6 @@ std::vector<Eigen::Matrix3d> WithIdentity(const std::vector<Eigen::Matrix3d>& ro
 
 }  // namespace
 
-double RotationAngle(const Eigen::Matrix3d& rotation) {
-  // For R = Rot(u, a): R - R^T = 2 sin(a) [u]x and trace(R) = 1 + 2 cos(a).
-  const Eigen::Vector3d twice_sine_axis(rotation(2, 1) - rotation(1, 2),
-                                        rotation(0, 2) - rotation(2, 0),
-                                        rotation(1, 0) - rotation(0, 1));
-  return std::atan2(0.5 * twice_sine_axis.norm(), 0.5 * (rotation.trace() - 1.0));
-}
-
 double AngleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
 }

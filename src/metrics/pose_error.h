@@ -13,10 +13,7 @@ namespace evalrun {
 // over the object's declared symmetries: a pose the symmetry makes indistinguishable from the
 // truth scores zero. Poses are in metres and radians; the errors are in the report units.
 
-// Angle of a rotation matrix, radians in [0, pi]. From atan2(sine, cosine) rather than
-// acos(cosine): acos loses half the digits near 0, so a pose compared with itself would show
-// 1e-6 degrees instead of 0.
-double RotationAngle(const Eigen::Matrix3d& rotation);
+// RotationAngle (the angle of a rotation matrix) comes from geometry/pose.h.
 
 // Angle between two non-zero vectors, radians in [0, pi] (atan2 form, for the same reason).
 double AngleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b);

@@ -14,7 +14,6 @@
 
 #include "descriptors/descriptor.h"
 #include "descriptors/test_clouds.h"
-#include "util/process.h"
 
 namespace evalrun::descriptors_testing {
 namespace {
@@ -107,16 +106,9 @@ void RegisterAll() {
   }
 }
 
+// Registered at start-up (the descriptor registry is a function-local static, so it is ready);
+// the shared bench_main.cc runs them.
+const bool kRegistered = (RegisterAll(), true);
+
 }  // namespace
 }  // namespace evalrun::descriptors_testing
-
-int main(int argc, char** argv) {
-  // As the CLI does, before any thread and any large allocation (util/process.h).
-  evalrun::ConfigureAllocatorForThroughput();
-  evalrun::descriptors_testing::RegisterAll();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}

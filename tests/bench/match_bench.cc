@@ -228,5 +228,3 @@ BENCHMARK(BM_Distance)->DenseRange(0, 4);
 
 }  // namespace
 }  // namespace evalrun
-
-BENCHMARK_MAIN();

@@ -101,5 +101,3 @@ BENCHMARK(BM_ModelDiameter)->Arg(10000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace evalrun
-
-BENCHMARK_MAIN();

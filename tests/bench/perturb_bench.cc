@@ -132,5 +132,3 @@ BENCHMARK_CAPTURE(BM_BeforeRender, lighting_and_distance,
 
 }  // namespace
 }  // namespace evalrun
-
-BENCHMARK_MAIN();

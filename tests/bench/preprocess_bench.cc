@@ -29,7 +29,6 @@
 #include "preprocess/test_scenes.h"
 #include "render/renderer.h"
 #include "render/test_objects.h"
-#include "util/process.h"
 #include "util/timer.h"
 
 namespace evalrun {
@@ -247,13 +246,3 @@ BENCHMARK(BM_Preprocess);
 
 }  // namespace
 }  // namespace evalrun
-
-int main(int argc, char** argv) {
-  // Before any thread and any large allocation (util/process.h).
-  evalrun::ConfigureAllocatorForThroughput();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}

@@ -16,7 +16,6 @@
 #include "preprocess/backproject.h"
 #include "render/renderer.h"
 #include "render/test_objects.h"
-#include "util/process.h"
 #include "util/timer.h"
 
 namespace evalrun {
@@ -90,13 +89,3 @@ BENCHMARK(BM_BananaView)->Threads(1)->Threads(2)->UseRealTime()->MinTime(3.0);
 
 }  // namespace
 }  // namespace evalrun
-
-int main(int argc, char** argv) {
-  // Before any thread and any large allocation (util/process.h).
-  evalrun::ConfigureAllocatorForThroughput();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
