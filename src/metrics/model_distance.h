@@ -7,7 +7,7 @@
 
 #include "geometry/pose.h"
 #include "geometry/symmetry.h"
-#include "metrics/point_index.h"
+#include "geometry/point_index.h"
 
 namespace evalrun {
 

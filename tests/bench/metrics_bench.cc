@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "metrics/model_distance.h"
-#include "metrics/point_index.h"
+#include "geometry/point_index.h"
 #include "metrics/score.h"
-#include "test_shapes.h"
+#include "geometry/test_shapes.h"
 
 namespace evalrun {
 namespace {

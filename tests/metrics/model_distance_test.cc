@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include "metrics/point_index.h"
-#include "test_shapes.h"
+#include "geometry/point_index.h"
+#include "geometry/test_shapes.h"
 
 namespace evalrun {
 namespace {

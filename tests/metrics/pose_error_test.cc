@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "test_shapes.h"
+#include "geometry/test_shapes.h"
 
 namespace evalrun {
 namespace {

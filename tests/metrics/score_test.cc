@@ -7,7 +7,7 @@
 #include "config/document.h"
 #include "config/fields.h"
 #include "metrics/aggregate.h"
-#include "test_shapes.h"
+#include "geometry/test_shapes.h"
 #include "util/error.h"
 
 namespace evalrun {

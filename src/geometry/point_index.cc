@@ -1,4 +1,4 @@
-#include "metrics/point_index.h"
+#include "geometry/point_index.h"
 
 #include <algorithm>
 #include <numeric>

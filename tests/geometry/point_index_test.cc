@@ -1,4 +1,4 @@
-#include "metrics/point_index.h"
+#include "geometry/point_index.h"
 
 #include <algorithm>
 #include <limits>
@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "test_shapes.h"
+#include "geometry/test_shapes.h"
 
 namespace evalrun {
 namespace {
