@@ -25,7 +25,7 @@ function(evalrun_benchmark name)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} evalrun_util benchmark::benchmark)
 endfunction()
 
-foreach(folder util geometry config dataset render perturb preprocess descriptors match pose metrics runner report cli bench)
+foreach(folder util geometry config dataset render perturb preprocess descriptors match pose metrics runner report cli integration bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/CMakeLists.txt)
     add_subdirectory(${folder})
   endif()

@@ -1,5 +1,6 @@
 // evalrun: the command-line front end. Subcommands: run (the default: `evalrun CONFIG`),
-// render (one view to files), list (options, objects).
+// render (one view to files), report (tables of a finished run), merge (shards into one run),
+// list (options, objects).
 
 #include <unistd.h>
 
@@ -17,14 +18,21 @@
 #include "config/fields.h"
 #include "dataset/catalog.h"
 #include "dataset/manifest.h"
+#include "descriptors/descriptor.h"
 #include "perturb/perturbation.h"
 #include "preprocess/view_io.h"
 #include "render/renderer.h"
 #include "report/catalog_report.h"
+#include "report/check.h"
+#include "report/manifest.h"
+#include "report/run_report.h"
+#include "report/summary_tables.h"
 #include "runner/catalog_run.h"
 #include "runner/experiment.h"
+#include "runner/run.h"
 #include "util/build_info.h"
 #include "util/error.h"
+#include "util/files.h"
 #include "util/log.h"
 #include "util/process.h"
 #include "util/random.h"
@@ -56,7 +64,98 @@ struct RunArguments {
   std::string out;
   int threads = 0;
   bool quiet = false;
+  bool resume = false;
+  std::string shard;  // "K/N"
+  std::string cache;
+  bool no_cache = false;
+  std::string check;  // baseline summary.json
+  double tolerance = 0.02;
 };
+
+// "K/N" with 1 <= K <= N.
+std::pair<int, int> ParseShard(const std::string& text) {
+  int k = 0, n = 0;
+  char slash = 0, rest = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &k, &slash, &n, &rest) != 3 || slash != '/' || n < 1 ||
+      k < 1 || k > n)
+    throw InputError(
+        fmt::format("--shard: expected K/N with 1 <= K <= N (e.g. 2/8), found \"{}\"", text));
+  return {k - 1, n};
+}
+
+// Prints the regression table and returns the exit code of `--check`.
+int ReportCheck(const nlohmann::json& summary, const nlohmann::json& baseline,
+                const std::string& baseline_path, double tolerance) {
+  CheckOptions check_options;
+  check_options.tolerance = tolerance;
+  const CheckResult check = CheckAgainstBaseline(summary, baseline, baseline_path, check_options);
+  if (!check.table.empty()) std::cout << "\n" << check.table;
+  if (check.regressions.empty()) {
+    std::cout << fmt::format("\ncheck: {} rates compared with {}: none fell by more than {}\n",
+                             check.compared, baseline_path, tolerance);
+    return kExitOk;
+  }
+  std::cout << fmt::format("\ncheck FAILED: {} of {} rates fell by more than {} against {}\n",
+                           check.regressions.size(), check.compared, tolerance, baseline_path);
+  return kExitCheckFailed;
+}
+
+void PrintSummaryTables(const nlohmann::json& summary, const std::string& folder) {
+  std::cout << "# " << summary.value("experiment", "") << "\n\nrecognition rate (top-1)\n\n"
+            << SummaryTable(summary, TableFormat::kMarkdown, "recognition_rate")
+            << "\npose success rate\n\n"
+            << SummaryTable(summary, TableFormat::kMarkdown, "pose_success_rate")
+            << "\nmedian feature time (ms)\n\n"
+            << SummaryTable(summary, TableFormat::kMarkdown, "time_ms.feature")
+            << "\nresults: " << folder << "\n";
+}
+
+int RunTrials(const RunArguments& args, const Experiment& experiment, const Catalog& catalog,
+              const std::string& folder, RunContext context) {
+  const ExperimentOptions& options = experiment.options;
+  // The baseline is read before any work: a missing or broken one is a run that did not start.
+  nlohmann::json baseline;
+  if (!args.check.empty()) baseline = LoadSummary(args.check);
+  if (!(args.tolerance >= 0 && args.tolerance <= 1))
+    throw InputError(fmt::format("--tolerance: expected 0..1, found {}", args.tolerance));
+  RunSettings settings;
+  settings.threads = args.threads;
+  settings.progress = !args.quiet;
+  settings.out_folder = folder;
+  settings.resume = args.resume;
+  if (!args.shard.empty())
+    std::tie(settings.shard_index, settings.shard_count) = ParseShard(args.shard);
+  if (!args.no_cache) {
+    settings.cache_folder = !args.cache.empty()                    ? args.cache
+                            : !options.output.cache_folder.empty() ? options.output.cache_folder
+                                                                   : "results/.cache";
+    EnsureWritableFolder(settings.cache_folder,
+                         args.cache.empty() ? "output.cache_folder" : "--cache");
+  }
+  if (options.output.write_views) settings.views_folder = folder + "/views";
+  const RunResult result = RunExperiment(experiment, catalog, settings);
+
+  context.threads = result.threads;
+  context.end_time = UtcNowIso8601();
+  nlohmann::json summary = MakeSummary(SummaryPlan::Of(experiment, result.train), result.rows);
+  summary["config_hash"] = experiment.hash;
+  summary["shard"] = fmt::format("{}/{}", settings.shard_index + 1, settings.shard_count);
+  WriteRunFiles(folder, result.rows, options.sweep, summary, options.output.plots);
+  nlohmann::json manifest = MakeManifest(experiment, context);
+  manifest["shard"] = summary["shard"];
+  manifest["test_cases"] = result.test_cases;
+  manifest["test_cases_total"] = result.test_cases_total;
+  manifest["test_cases_resumed"] = result.test_cases_resumed;
+  manifest["trials"] = result.rows.size();
+  manifest["wall_seconds"] = result.wall_seconds;
+  manifest["cache_folder"] = settings.cache_folder;
+  WriteFileAtomic(folder + "/manifest.json", manifest.dump(2) + "\n");
+  // Everything is written: the journal has done its job.
+  std::filesystem::remove(folder + "/" + kJournalFile);
+  PrintSummaryTables(summary, folder);
+  if (!args.check.empty()) return ReportCheck(summary, baseline, args.check, args.tolerance);
+  return kExitOk;
+}
 
 int Run(const RunArguments& args, const std::string& command_line) {
   if (args.threads < 0)
@@ -74,7 +173,13 @@ int Run(const RunArguments& args, const std::string& command_line) {
   if (catalog.objects.empty())
     throw InputError(experiment.dataset_path +
                      ": objects: expected at least one object, found none");
+  if (!experiment.descriptors.empty()) return RunTrials(args, experiment, catalog, folder, context);
+  if (!args.check.empty() || args.resume || !args.shard.empty())
+    throw InputError(args.config +
+                     ": descriptors: expected at least one descriptor for --check, --resume or "
+                     "--shard, found none (without descriptors a run only surveys the views)");
 
+  // Without descriptors: a survey of what every view shows and how fast it renders.
   CatalogRunSettings settings;
   settings.threads = args.threads;
   settings.progress = !args.quiet;
@@ -144,6 +249,93 @@ int Render(const RenderArguments& args) {
   return kExitOk;
 }
 
+int Report(const std::string& folder, const std::string& format, const std::string& metric) {
+  const nlohmann::json summary = LoadSummary(folder + "/summary.json");
+  CheckSummaryShape(summary, folder + "/summary.json");
+  const TableFormat table_format = ParseTableFormat(format);
+  if (metric == "all")
+    std::cout << SummaryReport(summary, table_format);
+  else
+    std::cout << SummaryTable(summary, table_format, metric);
+  return kExitOk;
+}
+
+// Joins the outputs of `--shard K/N` runs of one config into the unsharded run's files.
+int Merge(const std::vector<std::string>& folders, const std::string& out, bool quiet) {
+  std::vector<nlohmann::json> manifests;
+  std::vector<bool> seen;
+  std::string hash;
+  int shard_count = 0;
+  for (const std::string& folder : folders) {
+    const std::string path = folder + "/manifest.json";
+    nlohmann::json manifest = nlohmann::json::parse(ReadFile(path), nullptr, false);
+    if (manifest.is_discarded() || !manifest.contains("shard") || !manifest["shard"].is_string() ||
+        !manifest.contains("config_hash"))
+      throw InputError(path +
+                       ": expected the manifest.json of a finished evalrun run, found "
+                       "something else (is the shard still running?)");
+    const auto [k, n] = ParseShard(manifest["shard"].get<std::string>());
+    if (manifests.empty()) {
+      hash = manifest["config_hash"].get<std::string>();
+      shard_count = n;
+      seen.assign(static_cast<size_t>(n), false);
+    }
+    if (manifest["config_hash"] != hash)
+      throw InputError(
+          fmt::format("{}: config_hash: expected {} (as {}), found {}: shards of "
+                      "different configs",
+                      path, hash, folders[0], manifest["config_hash"].dump()));
+    if (n != shard_count || seen[static_cast<size_t>(k)])
+      throw InputError(
+          fmt::format("{}: shard: expected one of the {} shards not given yet, "
+                      "found {}",
+                      path, shard_count, manifest["shard"].dump()));
+    seen[static_cast<size_t>(k)] = true;
+    manifests.push_back(std::move(manifest));
+  }
+  for (int k = 0; k < shard_count; ++k)
+    if (!seen[static_cast<size_t>(k)])
+      throw InputError(fmt::format("merge: expected all {} shards, found no shard {}/{}",
+                                   shard_count, k + 1, shard_count));
+
+  SummaryPlan plan;
+  std::vector<TrialRow> rows;
+  for (size_t i = 0; i < folders.size(); ++i) {
+    const std::string summary_path = folders[i] + "/summary.json";
+    const SummaryPlan shard_plan = PlanFromSummary(LoadSummary(summary_path), summary_path);
+    if (i == 0) plan = shard_plan;
+    // Each shard trained only the conditions it had trials of.
+    for (size_t t = 0; t < plan.train.size() && t < shard_plan.train.size(); ++t)
+      if (plan.train[t].views == 0) plan.train[t] = shard_plan.train[t];
+    std::vector<TrialRow> shard_rows = ReadTrialsCsv(folders[i] + "/trials.csv", plan.sweep);
+    rows.insert(rows.end(), std::make_move_iterator(shard_rows.begin()),
+                std::make_move_iterator(shard_rows.end()));
+  }
+  // A test case lives in one shard with its rows in descriptor order: a stable sort by test case
+  // restores the unsharded order.
+  std::stable_sort(rows.begin(), rows.end(),
+                   [](const TrialRow& a, const TrialRow& b) { return a.trial < b.trial; });
+  EnsureWritableFolder(out, "--out");
+  nlohmann::json summary = MakeSummary(plan, rows);
+  summary["config_hash"] = hash;
+  summary["shard"] = "1/1";
+  nlohmann::json manifest = manifests[0];
+  const bool plots = manifest.contains("config") && manifest["config"].contains("output")
+                         ? manifest["config"]["output"].value("plots", true)
+                         : true;
+  WriteRunFiles(out, rows, plan.sweep, summary, plots);
+  manifest["shard"] = "1/1";
+  manifest["merged_from"] = folders;
+  manifest["trials"] = rows.size();
+  size_t test_cases = 0;
+  for (const auto& m : manifests) test_cases += m.value("test_cases", size_t{0});
+  manifest["test_cases"] = test_cases;
+  manifest["merged_at"] = UtcNowIso8601();
+  WriteFileAtomic(out + "/manifest.json", manifest.dump(2) + "\n");
+  if (!quiet) PrintSummaryTables(summary, out);
+  return kExitOk;
+}
+
 void PrintFieldDocs(const std::vector<FieldDoc>& rows) {
   size_t key_width = 0, type_width = 0;
   for (const auto& r : rows) {
@@ -164,6 +356,10 @@ void PrintOptionDocs() {
   std::cout << "\nPerturbation types and their options (entries of `perturb`: "
                "{\"type\": T, ...options}; sweep axes perturb.<type>.<option>):\n\n";
   PrintFieldDocs(DocumentPerturbations());
+  std::cout << "\nDescriptor types and their options (entries of `descriptors`: "
+               "{\"type\": T, \"label\": row name, ...options}):\n\n";
+  for (const std::string& type : DescriptorNames())
+    PrintFieldDocs(DescriptorOptionDocs(type, "descriptors." + type));
   std::cout << "\nDataset manifest keys (datasets/*.json|yaml; see datasets/README.md):\n\n";
   PrintFieldDocs(DocumentOptions<ManifestOptions>());
 }
@@ -187,7 +383,7 @@ int Main(int argc, char** argv) {
   ConfigureAllocatorForThroughput();
   // `evalrun CONFIG ...` is `evalrun run CONFIG ...`.
   std::vector<std::string> arguments(argv + 1, argv + argc);
-  static const char* kSubcommands[] = {"run", "render", "list"};
+  static const char* kSubcommands[] = {"run", "render", "report", "merge", "list"};
   if (!arguments.empty() && arguments[0][0] != '-' &&
       std::find(std::begin(kSubcommands), std::end(kSubcommands), arguments[0]) ==
           std::end(kSubcommands)) {
@@ -209,6 +405,19 @@ int Main(int argc, char** argv) {
                   "results folder (default: output.folder or results/<name>)");
   run->add_option("--threads", run_args.threads, "worker threads (0 = all cores)");
   run->add_flag("--quiet", run_args.quiet, "no progress lines");
+  run->add_flag("--resume", run_args.resume,
+                "continue the unfinished run in the results folder (its journal.jsonl)");
+  run->add_option("--shard", run_args.shard,
+                  "run only shard K of N (K/N): every N-th test case; `evalrun merge` joins them");
+  run->add_option(
+      "--cache", run_args.cache,
+      "training-database cache folder (default: output.cache_folder or results/.cache)");
+  run->add_flag("--no-cache", run_args.no_cache, "train without reading or writing the cache");
+  run->add_option("--check", run_args.check,
+                  "after the run, compare recognition and pose success rates with this baseline "
+                  "summary.json: exit 1 if one fell by more than --tolerance");
+  run->add_option("--tolerance", run_args.tolerance,
+                  "largest allowed drop of a rate for --check, as a fraction (default 0.02)");
 
   RenderArguments render_args;
   CLI::App* render = app.add_subcommand("render", "render one view of one object to files");
@@ -223,6 +432,22 @@ int Main(int argc, char** argv) {
   render->add_option("--config", render_args.config,
                      "take camera, lighting and render settings from a config");
   render->add_option("--set", render_args.overrides, "override a config value: key.path=value");
+
+  std::string report_folder, report_format = "md", report_metric = "recognition_rate";
+  CLI::App* report = app.add_subcommand("report", "print a finished run's paper-style table");
+  report->add_option("folder", report_folder, "results folder (holds summary.json)")->required();
+  report->add_option("--format", report_format, "md | latex | csv");
+  report->add_option("--metric", report_metric,
+                     "recognition_rate, pose_success_rate, rot_err_deg[.mean|.median|.rmse], "
+                     "trans_err_mm[...], add_mm[...], time_ms.feature|match|pose|render, or all");
+
+  std::vector<std::string> merge_folders;
+  std::string merge_out;
+  bool merge_quiet = false;
+  CLI::App* merge = app.add_subcommand("merge", "join the results of --shard K/N runs");
+  merge->add_option("folders", merge_folders, "the shards' results folders")->required();
+  merge->add_option("--out", merge_out, "folder for the merged results")->required();
+  merge->add_flag("--quiet", merge_quiet, "do not print the summary tables");
 
   std::string list_what, list_dataset;
   CLI::App* list = app.add_subcommand("list", "list config options or a dataset's objects");
@@ -242,6 +467,8 @@ int Main(int argc, char** argv) {
     return Run(run_args, JoinArguments(argc, argv));
   }
   if (render->parsed()) return Render(render_args);
+  if (report->parsed()) return Report(report_folder, report_format, report_metric);
+  if (merge->parsed()) return Merge(merge_folders, merge_out, merge_quiet);
   if (list_what == "options") {
     PrintOptionDocs();
     return kExitOk;

@@ -16,6 +16,10 @@ namespace evalrun {
 // region's centroid, z along its mean normal). With no smooth region PCL returns a plain VFH:
 // one histogram, frame_valid false (that frame's rotation is the identity and its translation
 // the cloud's centroid).
+// A region whose SGURF is undefined (refinement left a point or two, all at the largest distance
+// from their centroid) is left out, as PCL leaves out a region refinement empties; PCL itself
+// would abort or return uninitialised memory for it (see ourcvfh.cc). Otherwise the histograms
+// and frames are PCL's, bit for bit.
 //
 // PCL builds the frame's y axis as x cross z, a left-handed frame; we report y = z cross x so
 // frames are rotations. Aligning two frames (cam_from_frame_a * frame_b_from_cam) gives the

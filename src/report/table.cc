@@ -2,12 +2,24 @@
 
 #include <algorithm>
 
+#include <fmt/format.h>
+
+#include "util/error.h"
+
 namespace evalrun {
 namespace {
 
+// Characters, not bytes: "–" and "σ" are one column wide in a terminal.
+size_t DisplayWidth(const std::string& text) {
+  size_t width = 0;
+  for (unsigned char c : text) width += (c & 0xC0) != 0x80;  // skip UTF-8 continuation bytes
+  return width;
+}
+
 std::string Pad(const std::string& text, size_t width, bool right) {
-  if (text.size() >= width) return text;
-  const std::string fill(width - text.size(), ' ');
+  const size_t shown = DisplayWidth(text);
+  if (shown >= width) return text;
+  const std::string fill(width - shown, ' ');
   return right ? fill + text : text + fill;
 }
 
@@ -23,10 +35,10 @@ std::string CsvCell(const std::string& cell) {
 std::string ToMarkdown(const Table& table) {
   const size_t columns = table.header.size();
   std::vector<size_t> width(columns, 3);
-  for (size_t c = 0; c < columns; ++c) width[c] = std::max(width[c], table.header[c].size());
+  for (size_t c = 0; c < columns; ++c) width[c] = std::max(width[c], DisplayWidth(table.header[c]));
   for (const auto& row : table.rows)
     for (size_t c = 0; c < columns && c < row.size(); ++c)
-      width[c] = std::max(width[c], row[c].size());
+      width[c] = std::max(width[c], DisplayWidth(row[c]));
   auto right = [&table](size_t c) { return c < table.right_align.size() && table.right_align[c]; };
   std::string out = "|";
   for (size_t c = 0; c < columns; ++c) out += " " + Pad(table.header[c], width[c], right(c)) + " |";
@@ -53,6 +65,59 @@ std::string ToCsv(const Table& table) {
   line(table.header);
   for (const auto& row : table.rows) line(row);
   return out;
+}
+
+std::vector<std::vector<std::string>> ParseCsv(const std::string& text, const std::string& source) {
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> row;
+  std::string cell;
+  bool quoted = false, any = false;
+  size_t line = 1, quote_line = 0;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
+        cell += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        if (c == '\n') ++line;
+        cell += c;
+      }
+      continue;
+    }
+    if (c == '"') {
+      quoted = true;
+      quote_line = line;
+      any = true;
+    } else if (c == ',') {
+      row.push_back(std::move(cell));
+      cell.clear();
+      any = true;
+    } else if (c == '\n' || c == '\r') {
+      if (c == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
+      ++line;
+      if (any || !cell.empty()) {
+        row.push_back(std::move(cell));
+        rows.push_back(std::move(row));
+      }
+      row.clear();
+      cell.clear();
+      any = false;
+    } else {
+      cell += c;
+      any = true;
+    }
+  }
+  if (quoted)
+    throw InputError(fmt::format("{}: line {}: expected a closing quote, found the end of the file",
+                                 source, quote_line));
+  if (any || !cell.empty()) {
+    row.push_back(std::move(cell));
+    rows.push_back(std::move(row));
+  }
+  return rows;
 }
 
 }  // namespace evalrun

@@ -18,5 +18,8 @@ struct Table {
 std::string ToMarkdown(const Table& table);
 // RFC 4180 CSV: cells with commas, quotes or newlines are quoted.
 std::string ToCsv(const Table& table);
+// Parses RFC 4180 CSV (what ToCsv writes): quoted cells may hold commas, quotes ("") and
+// newlines. Throws InputError naming `source` on an unterminated quote.
+std::vector<std::vector<std::string>> ParseCsv(const std::string& text, const std::string& source);
 
 }  // namespace evalrun

@@ -1,8 +1,10 @@
 #include "runner/experiment.h"
 
 #include <cmath>
+#include <set>
 
 #include "config/fields.h"
+#include "util/error.h"
 #include "util/files.h"
 #include "util/hash.h"
 
@@ -81,13 +83,69 @@ ViewSetOptions ExperimentOptions::DefaultTestViews() {
   return test;
 }
 
+void SweepAxis::Check() const {
+  CheckNotEmpty("key", key);
+  if (values.empty()) throw OptionError("values", "expected at least one value, found none");
+}
+
 void ExperimentOptions::Check() const {
   CheckNotEmpty("name", name);
   if (name.find_first_of("/\\ ") != std::string::npos)
     throw OptionError("name",
                       "expected a name without '/', '\\' or spaces, found \"" + name + "\"");
   CheckNotEmpty("dataset", dataset);
+  if (!descriptors.is_array())
+    throw OptionError("descriptors", "expected a list of {\"type\": ...}, found " +
+                                         std::string(descriptors.type_name()));
+  for (size_t i = 0; i < sweep.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (sweep[i].key == sweep[j].key)
+        throw OptionError("sweep[" + std::to_string(i) + "].key",
+                          "expected each key once, found \"" + sweep[i].key + "\" twice");
+    }
+  }
 }
+
+namespace {
+
+// Reads the options of a loaded (and possibly overridden) document into `experiment`.
+void ReadExperiment(Experiment* experiment) {
+  experiment->options = ReadOptions<ExperimentOptions>(experiment->document);
+  experiment->perturb = std::make_shared<const PerturbationChain>(
+      CreatePerturbationChain(experiment->document, experiment->options.perturb, "perturb"));
+  experiment->descriptors.clear();
+  std::set<std::string> labels;
+  const nlohmann::json& entries = experiment->options.descriptors;
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const std::string key = "descriptors[" + std::to_string(i) + "]";
+    nlohmann::json spec = entries[i];
+    DescriptorEntry entry;
+    if (spec.is_object() && spec.contains("label")) {
+      if (!spec["label"].is_string() || spec["label"].get<std::string>().empty())
+        throw InputError(experiment->document.OriginOf(key + ".label") + ": " + key +
+                         ".label: expected a non-empty string, found " + spec["label"].dump());
+      entry.label = spec["label"].get<std::string>();
+      spec.erase("label");
+    }
+    entry.descriptor = CreateDescriptor(spec, key, experiment->document);
+    if (entry.label.empty()) entry.label = std::string(entry.descriptor->name());
+    if (!labels.insert(entry.label).second)
+      throw InputError(experiment->document.OriginOf(key) + ": " + key +
+                       ": expected a unique row name, found \"" + entry.label +
+                       "\" twice (give one a \"label\")");
+    entry.options = entry.descriptor->options();
+    experiment->descriptors.push_back(std::move(entry));
+  }
+  // The dataset path is relative to the file that named it (a base config or the CLI's cwd).
+  const std::string& origin = experiment->document.OriginOf("dataset");
+  const std::string base = origin == "--set" ? "" : ParentFolder(origin);
+  experiment->dataset_path = ResolvePath(base, experiment->options.dataset);
+  // The resolved chain (defaults filled in) replaces the raw list, for manifest.json and hash.
+  experiment->options.perturb = experiment->perturb->ToJson();
+  experiment->hash = Hasher().Add(WriteOptions(experiment->options).dump()).HexDigest();
+}
+
+}  // namespace
 
 Experiment LoadExperiment(const std::string& config_path,
                           const std::vector<std::string>& overrides) {
@@ -95,17 +153,76 @@ Experiment LoadExperiment(const std::string& config_path,
   experiment.config_path = config_path;
   experiment.document = LoadDocument(config_path);
   for (const std::string& assignment : overrides) ApplyOverride(assignment, &experiment.document);
-  experiment.options = ReadOptions<ExperimentOptions>(experiment.document);
-  experiment.perturb = std::make_shared<const PerturbationChain>(
-      CreatePerturbationChain(experiment.document, experiment.options.perturb, "perturb"));
-  // The dataset path is relative to the file that named it (a base config or the CLI's cwd).
-  const std::string& origin = experiment.document.OriginOf("dataset");
-  const std::string base = origin == "--set" ? "" : ParentFolder(origin);
-  experiment.dataset_path = ResolvePath(base, experiment.options.dataset);
-  // The resolved chain (defaults filled in) replaces the raw list, for manifest.json and hash.
-  experiment.options.perturb = experiment.perturb->ToJson();
-  experiment.hash = Hasher().Add(WriteOptions(experiment.options).dump()).HexDigest();
+  ReadExperiment(&experiment);
+  // Every condition must be valid before any work: materialise each once.
+  for (const auto& values : SweepConditions(experiment.options.sweep))
+    ApplyCondition(experiment, values);
   return experiment;
+}
+
+Experiment ApplyCondition(const Experiment& experiment, const std::vector<nlohmann::json>& values) {
+  const std::vector<SweepAxis>& sweep = experiment.options.sweep;
+  EVALRUN_CHECK(values.size() == sweep.size(), "one value per sweep axis");
+  if (sweep.empty()) return experiment;
+  Experiment condition;
+  condition.config_path = experiment.config_path;
+  condition.document = experiment.document;
+  for (size_t i = 0; i < sweep.size(); ++i) {
+    const std::string& key = sweep[i].key;
+    const std::string where = experiment.document.OriginOf("sweep") + ": sweep[" +
+                              std::to_string(i) + "] (" + key + " = " + values[i].dump() + ")";
+    try {
+      if (key.rfind("perturb.", 0) == 0) {
+        nlohmann::json& chain = condition.document.root["perturb"];
+        if (chain.is_null()) chain = nlohmann::json::array();
+        const std::string type_dot_param = key.substr(8);
+        SetChainParameter(&chain, type_dot_param, values[i]);
+        // Errors name the chain's key path ("perturb[1].sigma_mm"): point that one at the sweep.
+        const std::string type = type_dot_param.substr(0, type_dot_param.find('.'));
+        const std::string param = type_dot_param.substr(type.size() + 1);
+        for (size_t e = 0; e < chain.size(); ++e) {
+          if (chain[e].is_object() && chain[e].value("type", "") == type)
+            condition.document.origins["perturb[" + std::to_string(e) + "]." + param] = where;
+        }
+      } else {
+        ApplyOverride(key + "=" + values[i].dump(), &condition.document);
+        condition.document.origins[key] = where;
+      }
+    } catch (const InputError& e) {
+      throw InputError(where + ": " + e.what());
+    }
+  }
+  try {
+    ReadExperiment(&condition);
+  } catch (const InputError& e) {
+    throw InputError(std::string(e.what()) + " (in the sweep condition " +
+                     ConditionLabel(sweep, values) + ")");
+  }
+  return condition;
+}
+
+std::string ConditionLabel(const std::vector<SweepAxis>& sweep,
+                           const std::vector<nlohmann::json>& values) {
+  if (sweep.empty()) return "all";
+  std::string label;
+  for (size_t i = 0; i < sweep.size(); ++i)
+    label += (i ? ", " : "") + sweep[i].key + "=" + values[i].dump();
+  return label;
+}
+
+std::vector<std::vector<nlohmann::json>> SweepConditions(const std::vector<SweepAxis>& sweep) {
+  std::vector<std::vector<nlohmann::json>> conditions{{}};
+  for (const SweepAxis& axis : sweep) {
+    std::vector<std::vector<nlohmann::json>> next;
+    for (const auto& prefix : conditions) {
+      for (const nlohmann::json& value : axis.values) {
+        next.push_back(prefix);
+        next.back().push_back(value);
+      }
+    }
+    conditions = std::move(next);
+  }
+  return conditions;
 }
 
 }  // namespace evalrun

@@ -7,8 +7,13 @@
 
 #include "config/check.h"
 #include "config/document.h"
+#include "descriptors/descriptor.h"
 #include "geometry/view_sampling.h"
+#include "match/matcher.h"
+#include "metrics/score.h"
 #include "perturb/perturbation.h"
+#include "pose/estimate.h"
+#include "preprocess/pipeline.h"
 #include "render/camera.h"
 #include "render/renderer.h"
 
@@ -58,13 +63,33 @@ struct ViewSetOptions {
 struct OutputOptions {
   std::string folder;  // default results/<name>, relative to the working directory
   bool write_views = false;
+  std::string cache_folder;  // default results/.cache, relative to the working directory
+  bool plots = true;
 
   template <class V>
   void VisitFields(V& v) {
     v("folder", folder, "where results go (default results/<name>; --out overrides)");
     v("write_views", write_views,
       "also write every rendered view (rgb/depth/mask/cloud/view.json) under views/");
+    v("cache_folder", cache_folder,
+      "where trained databases are cached (default results/.cache; --cache overrides)");
+    v("plots", plots, "write plots/*.svg of every numeric sweep axis");
   }
+};
+
+// One sweep axis: a config key and the values it takes. Keys are config key paths
+// ("test.distance_range", "descriptors[0].radius") or "perturb.<type>.<option>" (the chain's
+// element of that type; inserted when the chain has none). Several axes form a grid.
+struct SweepAxis {
+  std::string key;
+  std::vector<nlohmann::json> values;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v("key", key, "the swept config key: a key path or perturb.<type>.<option>");
+    v("values", values, "the values it takes, in table-column order");
+  }
+  void Check() const;
 };
 
 // An experiment config (JSON or YAML). Paths are relative to the config file.
@@ -81,6 +106,15 @@ struct ExperimentOptions {
   // An ordered list of {"type": ..., options} applied to test views (src/perturb/); parsed
   // into a chain by LoadExperiment so a bad entry fails before any work.
   nlohmann::json perturb = nlohmann::json::array();
+  PreprocessOptions preprocess;
+  // An ordered list of {"type": "esf", options...} (src/descriptors/), each optionally with a
+  // "label" naming its table row (default: the type); created by LoadExperiment.
+  nlohmann::json descriptors = nlohmann::json::array();
+  MatcherOptions matcher;
+  PoseOptions pose;
+  VerifyOptions verify;
+  MetricsOptions metrics;
+  std::vector<SweepAxis> sweep;
   OutputOptions output;
 
   template <class V>
@@ -98,11 +132,30 @@ struct ExperimentOptions {
       "perturbations of the test views, in order: [{\"type\": \"depth_noise\", \"sigma_mm\": 2}, "
       "...] "
       "(types and options: the perturb.* keys below)");
+    v("preprocess", preprocess, "from a view to the object's points with normals");
+    v("descriptors", descriptors,
+      "descriptor pipelines to compare, in row order: [{\"type\": \"esf\"}, {\"type\": "
+      "\"grsd\", \"label\": \"grsd-2cm\", \"radius\": 0.02}, ...] (types and options: "
+      "descriptors.* below)");
+    v("matcher", matcher, "nearest-neighbour search of the training database");
+    v("pose", pose, "pose estimation from the matched training view");
+    v("verify", verify, "pose verification by inlier fraction");
+    v("metrics", metrics, "success thresholds and statistics");
+    v("sweep", sweep,
+      "conditions: [{\"key\": \"perturb.depth_noise.sigma_mm\", \"values\": [0, 2, 4]}, "
+      "...]; several axes form a grid");
     v("output", output, "output settings");
   }
   void Check() const;
 
   static ViewSetOptions DefaultTestViews();
+};
+
+// A descriptor of the experiment, created from its config entry.
+struct DescriptorEntry {
+  std::string label;  // table row name: the entry's "label", else its type
+  std::shared_ptr<const Descriptor> descriptor;
+  nlohmann::json options;  // resolved, for the training-cache key
 };
 
 // A loaded experiment: its options with paths resolved, and the document it came from.
@@ -113,10 +166,23 @@ struct Experiment {
   std::string dataset_path;  // resolved against the config's folder
   std::string hash;          // of the resolved options: names the run in manifest.json
   std::shared_ptr<const PerturbationChain> perturb;  // from options.perturb, never null
+  std::vector<DescriptorEntry> descriptors;          // from options.descriptors
 };
 
 // Loads a config, applies --set overrides, reads and checks the options. Throws InputError.
 Experiment LoadExperiment(const std::string& config_path,
                           const std::vector<std::string>& overrides);
+
+// The experiment of one condition: `experiment` with each sweep axis set to its value
+// (`values[i]` for sweep axis i). Throws InputError naming the sweep key when a value does not
+// fit the option it sets.
+Experiment ApplyCondition(const Experiment& experiment, const std::vector<nlohmann::json>& values);
+
+// "key=value, key=value" ("all" without a sweep), for messages.
+std::string ConditionLabel(const std::vector<SweepAxis>& sweep,
+                           const std::vector<nlohmann::json>& values);
+
+// Every condition of the sweep grid, last axis fastest; one empty condition without a sweep.
+std::vector<std::vector<nlohmann::json>> SweepConditions(const std::vector<SweepAxis>& sweep);
 
 }  // namespace evalrun

@@ -1,0 +1,61 @@
+#include "pose/estimate.h"
+
+#include "config/check.h"
+#include "config/document.h"
+
+namespace evalrun {
+namespace {
+
+bool FrameUsable(const std::vector<Pose>& frames, const std::vector<bool>& valid, int i) {
+  if (i < 0 || static_cast<size_t>(i) >= frames.size()) return false;
+  return valid.empty() || (static_cast<size_t>(i) < valid.size() && valid[i]);
+}
+
+}  // namespace
+
+Pose CentroidInitialPose(const TrainingView& train, const Eigen::Vector3f& observed_centroid_cam) {
+  // Moving the object by d moves its centroid by d and leaves its rotation.
+  const Eigen::Vector3d shift = (observed_centroid_cam - train.centroid_cam).cast<double>();
+  return Pose(train.cam_from_model.rotation, train.cam_from_model.translation + shift);
+}
+
+std::optional<Pose> FrameInitialPose(const TrainingView& train, int train_histogram,
+                                     const Pose& scene_cam_from_frame, bool scene_frame_valid) {
+  if (!scene_frame_valid || !FrameUsable(train.frames, train.frame_valid, train_histogram))
+    return std::nullopt;
+  const Pose& train_cam_from_frame = train.frames[static_cast<size_t>(train_histogram)];
+  return scene_cam_from_frame * train_cam_from_frame.Inverse() * train.cam_from_model;
+}
+
+std::optional<Pose> FrameInitialPose(const TrainingView& train, int train_histogram,
+                                     const std::vector<Pose>& scene_frames,
+                                     const std::vector<bool>& scene_frame_valid,
+                                     int scene_histogram) {
+  if (!FrameUsable(scene_frames, scene_frame_valid, scene_histogram)) return std::nullopt;
+  return FrameInitialPose(train, train_histogram,
+                          scene_frames[static_cast<size_t>(scene_histogram)], true);
+}
+
+InitialPose EstimateInitialPose(InitialPoseMethod method, const TrainingView& train,
+                                int train_histogram, const Eigen::Vector3f& observed_centroid_cam,
+                                const std::vector<Pose>& scene_frames,
+                                const std::vector<bool>& scene_frame_valid, int scene_histogram) {
+  if (method == InitialPoseMethod::kFrame) {
+    if (auto pose = FrameInitialPose(train, train_histogram, scene_frames, scene_frame_valid,
+                                     scene_histogram))
+      return {*pose, true};
+  }
+  return {CentroidInitialPose(train, observed_centroid_cam), false};
+}
+
+void PoseOptions::Check() const {
+  CheckRange("model_points", model_points, 1, 1e8);
+  try {
+    refine.Check();
+  } catch (const OptionError& e) {
+    // Keys relative to this struct, as the config reader reports them.
+    throw OptionError(JoinKey("refine", e.key()), e.what());
+  }
+}
+
+}  // namespace evalrun

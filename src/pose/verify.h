@@ -1,0 +1,49 @@
+#pragma once
+
+// Pose verification: how much of the observation the posed model explains.
+
+#include <cmath>
+#include <cstddef>
+#include <limits>
+
+#include "config/fields.h"
+#include "geometry/pose.h"
+#include "pose/pose_model.h"
+#include "preprocess/point_set.h"
+
+namespace evalrun {
+
+// The "verify" config block.
+struct VerifyOptions {
+  bool enabled = true;
+  double inlier_distance_mm = 5;
+  double min_inlier_fraction = 0;
+  int max_points = 5000;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v("enabled", enabled, "compute the inlier fraction of every estimated pose");
+    v("inlier_distance_mm", inlier_distance_mm,
+      "an observed point within this of the posed model's surface points is an inlier (keep it "
+      "above the model's point spacing)");
+    v("min_inlier_fraction", min_inlier_fraction,
+      "poses with a smaller inlier fraction are rejected; 0 records the fraction, never rejects");
+    v("max_points", max_points, "observed points checked (an evenly strided subsample); 0: all");
+  }
+  void Check() const;
+};
+
+struct Verification {
+  double inlier_fraction = std::numeric_limits<double>::quiet_NaN();  // NaN: not computed
+  size_t inliers = 0;
+  size_t points = 0;  // observed points checked
+  bool accepted = true;
+};
+
+// The fraction of observed points (camera frame) within inlier_distance of the model's surface
+// points placed at `cam_from_model`. Disabled or no observed points: NaN, accepted unless
+// min_inlier_fraction > 0. Deterministic and thread-safe.
+Verification VerifyPose(const PointSet& observed, const PoseModel& model,
+                        const Pose& cam_from_model, const VerifyOptions& options);
+
+}  // namespace evalrun

@@ -1,0 +1,352 @@
+#include "report/run_report.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+
+#include <fmt/format.h>
+
+#include "metrics/aggregate.h"
+#include "report/plots.h"
+#include "report/summary_tables.h"
+#include "report/table.h"
+#include "util/error.h"
+#include "util/files.h"
+
+namespace evalrun {
+namespace {
+
+// The fixed columns of trials.csv around the sweep columns (DESIGN.md names, then extras).
+const std::vector<std::string> kLeadingColumns = {"trial", "descriptor"};
+const std::vector<std::string> kTrailingColumns = {"object",
+                                                   "view",
+                                                   "view_azimuth_deg",
+                                                   "view_elevation_deg",
+                                                   "view_roll_deg",
+                                                   "view_distance_m",
+                                                   "points",
+                                                   "predicted_object",
+                                                   "rank",
+                                                   "correct",
+                                                   "match_distance",
+                                                   "rot_err_deg",
+                                                   "trans_err_mm",
+                                                   "add_mm",
+                                                   "adds_mm",
+                                                   "pose_ok",
+                                                   "inlier_fraction",
+                                                   "icp_iterations",
+                                                   "t_render_ms",
+                                                   "t_preprocess_ms",
+                                                   "t_feature_ms",
+                                                   "t_match_ms",
+                                                   "t_pose_ms",
+                                                   "status",
+                                                   "message"};
+
+std::string Number(double value) { return std::isnan(value) ? "" : fmt::format("{}", value); }
+
+// A sweep value as a CSV cell: strings bare, everything else as JSON.
+std::string SweepCell(const nlohmann::json& value) {
+  return value.is_string() ? value.get<std::string>() : value.dump();
+}
+
+nlohmann::json Json(double value) {
+  return std::isnan(value) ? nlohmann::json(nullptr) : nlohmann::json(value);
+}
+
+nlohmann::json StatsJson(const ErrorStats& stats, bool with_rmse) {
+  nlohmann::json j{{"mean", Json(stats.mean)}, {"median", Json(stats.median)}};
+  if (with_rmse) {
+    j["rmse"] = Json(stats.rmse);
+    j["p95"] = Json(stats.p95);
+    j["n"] = stats.count;
+  }
+  return j;
+}
+
+nlohmann::json TimeJson(std::vector<double> values) {
+  const ErrorStats stats = Summarize(std::move(values));
+  return {{"mean", Json(stats.mean)}, {"median", Json(stats.median)}, {"p95", Json(stats.p95)}};
+}
+
+nlohmann::json ConditionJson(const std::vector<SweepAxis>& sweep,
+                             const std::vector<nlohmann::json>& values) {
+  nlohmann::json condition = nlohmann::json::object();
+  for (size_t i = 0; i < sweep.size(); ++i) condition[sweep[i].key] = values[i];
+  return condition;
+}
+
+}  // namespace
+
+SummaryPlan SummaryPlan::Of(const Experiment& experiment, const std::vector<TrainInfo>& train) {
+  SummaryPlan plan;
+  plan.experiment = experiment.options.name;
+  plan.sweep = experiment.options.sweep;
+  for (const DescriptorEntry& entry : experiment.descriptors)
+    plan.descriptors.push_back(entry.label);
+  plan.top_k = experiment.options.metrics.top_k;
+  plan.train = train;
+  return plan;
+}
+
+std::string TrialsCsv(const std::vector<TrialRow>& rows, const std::vector<SweepAxis>& sweep) {
+  Table table;
+  table.header = kLeadingColumns;
+  for (const SweepAxis& axis : sweep) table.header.push_back(axis.key);
+  table.header.insert(table.header.end(), kTrailingColumns.begin(), kTrailingColumns.end());
+  for (const TrialRow& r : rows) {
+    std::vector<std::string> cells{std::to_string(r.trial), r.descriptor};
+    for (const nlohmann::json& value : r.condition) cells.push_back(SweepCell(value));
+    for (std::string cell : {r.object,
+                             std::to_string(r.view),
+                             Number(r.view_azimuth_deg),
+                             Number(r.view_elevation_deg),
+                             Number(r.view_roll_deg),
+                             Number(r.view_distance_m),
+                             std::to_string(r.points),
+                             r.predicted_object,
+                             std::to_string(r.rank),
+                             std::string(r.correct ? "1" : "0"),
+                             Number(r.match_distance),
+                             Number(r.rot_err_deg),
+                             Number(r.trans_err_mm),
+                             Number(r.add_mm),
+                             Number(r.adds_mm),
+                             std::string(r.pose_ok ? "1" : "0"),
+                             Number(r.inlier_fraction),
+                             std::to_string(r.icp_iterations),
+                             Number(r.t_render_ms),
+                             Number(r.t_preprocess_ms),
+                             Number(r.t_feature_ms),
+                             Number(r.t_match_ms),
+                             Number(r.t_pose_ms),
+                             r.status,
+                             r.message})
+      cells.push_back(std::move(cell));
+    table.AddRow(std::move(cells));
+  }
+  return ToCsv(table);
+}
+
+std::vector<TrialRow> ReadTrialsCsv(const std::string& path, const std::vector<SweepAxis>& sweep) {
+  const std::vector<std::vector<std::string>> cells = ParseCsv(ReadFile(path), path);
+  std::vector<std::string> expected = kLeadingColumns;
+  for (const SweepAxis& axis : sweep) expected.push_back(axis.key);
+  expected.insert(expected.end(), kTrailingColumns.begin(), kTrailingColumns.end());
+  if (cells.empty() || cells[0] != expected)
+    throw InputError(
+        fmt::format("{}: line 1: expected the header {}, found {}", path, fmt::join(expected, ","),
+                    cells.empty() ? "an empty file" : fmt::format("{}", fmt::join(cells[0], ","))));
+  std::vector<TrialRow> rows;
+  for (size_t line = 1; line < cells.size(); ++line) {
+    const std::vector<std::string>& c = cells[line];
+    if (c.size() != expected.size())
+      throw InputError(fmt::format("{}: line {}: expected {} cells, found {}", path, line + 1,
+                                   expected.size(), c.size()));
+    size_t i = 0;
+    auto fail = [&](const char* what) {
+      return InputError(fmt::format("{}: line {}: {}: expected {}, found \"{}\"", path, line + 1,
+                                    expected[i], what, c[i]));
+    };
+    auto integer = [&]() -> int64_t {
+      char* end = nullptr;
+      const long long value = std::strtoll(c[i].c_str(), &end, 10);
+      if (c[i].empty() || *end != '\0') throw fail("an integer");
+      ++i;
+      return value;
+    };
+    auto number = [&]() -> double {
+      if (c[i].empty()) {
+        ++i;
+        return TrialRow::kNaN;
+      }
+      char* end = nullptr;
+      const double value = std::strtod(c[i].c_str(), &end);
+      if (*end != '\0') throw fail("a number");
+      ++i;
+      return value;
+    };
+    auto boolean = [&]() -> bool {
+      if (c[i] != "0" && c[i] != "1") throw fail("0 or 1");
+      return c[i++] == "1";
+    };
+    auto text = [&]() { return c[i++]; };
+    TrialRow r;
+    r.trial = integer();
+    r.descriptor = text();
+    for (const SweepAxis& axis : sweep) {
+      const auto match =
+          std::find_if(axis.values.begin(), axis.values.end(),
+                       [&](const nlohmann::json& v) { return SweepCell(v) == c[i]; });
+      if (match == axis.values.end()) throw fail("one of the sweep's values");
+      r.condition.push_back(*match);
+      ++i;
+    }
+    r.object = text();
+    r.view = static_cast<int>(integer());
+    r.view_azimuth_deg = number();
+    r.view_elevation_deg = number();
+    r.view_roll_deg = number();
+    r.view_distance_m = number();
+    r.points = static_cast<size_t>(integer());
+    r.predicted_object = text();
+    r.rank = static_cast<int>(integer());
+    r.correct = boolean();
+    r.match_distance = number();
+    r.rot_err_deg = number();
+    r.trans_err_mm = number();
+    r.add_mm = number();
+    r.adds_mm = number();
+    r.pose_ok = boolean();
+    r.inlier_fraction = number();
+    r.icp_iterations = static_cast<int>(integer());
+    r.t_render_ms = number();
+    r.t_preprocess_ms = number();
+    r.t_feature_ms = number();
+    r.t_match_ms = number();
+    r.t_pose_ms = number();
+    r.status = text();
+    r.message = text();
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>& rows) {
+  const std::vector<std::vector<nlohmann::json>> conditions = SweepConditions(plan.sweep);
+  const size_t descriptor_count = plan.descriptors.size();
+  // Rows by (condition, descriptor).
+  std::map<std::vector<nlohmann::json>, size_t> condition_index;
+  for (size_t c = 0; c < conditions.size(); ++c) condition_index[conditions[c]] = c;
+  std::map<std::string, size_t> descriptor_index;
+  for (size_t d = 0; d < descriptor_count; ++d) descriptor_index[plan.descriptors[d]] = d;
+  std::vector<std::vector<const TrialRow*>> groups(conditions.size() * descriptor_count);
+  for (const TrialRow& row : rows) {
+    const auto c = condition_index.find(row.condition);
+    const auto d = descriptor_index.find(row.descriptor);
+    EVALRUN_CHECK(c != condition_index.end() && d != descriptor_index.end(),
+                  "a row of a condition or descriptor the plan does not have");
+    groups[c->second * descriptor_count + d->second].push_back(&row);
+  }
+
+  nlohmann::json sweep = nlohmann::json::array();
+  for (const SweepAxis& axis : plan.sweep)
+    sweep.push_back({{"key", axis.key}, {"values", axis.values}});
+  nlohmann::json summary{{"experiment", plan.experiment},
+                         {"sweep", sweep},
+                         {"descriptors", plan.descriptors},
+                         {"top_k", plan.top_k},
+                         {"rows", nlohmann::json::array()}};
+  for (size_t g = 0; g < groups.size(); ++g) {
+    if (groups[g].empty()) continue;
+    const size_t c = g / descriptor_count, d = g % descriptor_count;
+    std::vector<TrialScore> scores;
+    std::vector<double> inliers, render, preprocess, feature, match, pose;
+    size_t rejected = 0, refine_failed = 0;
+    for (const TrialRow* row : groups[g]) {
+      scores.push_back(row->Score());
+      render.push_back(row->t_render_ms);
+      preprocess.push_back(row->t_preprocess_ms);
+      rejected += row->status == "rejected";
+      refine_failed += row->status == "refine_failed";
+      if (!std::isnan(row->inlier_fraction)) inliers.push_back(row->inlier_fraction);
+      // A failed trial's later stages did not run: their zeros would flatter the times.
+      if (row->status == "failed") continue;
+      feature.push_back(row->t_feature_ms);
+      match.push_back(row->t_match_ms);
+      pose.push_back(row->t_pose_ms);
+    }
+    const RowSummary s = AggregateTrials(scores, plan.top_k);
+    nlohmann::json top_k = nlohmann::json::array();
+    for (double rate : s.top_k_rates) top_k.push_back(Json(rate));
+    const ErrorStats inlier_stats = Summarize(inliers);
+    nlohmann::json row{{"descriptor", plan.descriptors[d]},
+                       {"condition", ConditionJson(plan.sweep, conditions[c])},
+                       {"n_trials", s.n_trials},
+                       {"n_failed", s.n_failed - rejected},
+                       {"n_rejected", rejected},
+                       {"n_refine_failed", refine_failed},
+                       {"n_correct", s.n_correct},
+                       {"n_pose_ok", s.n_pose_ok},
+                       {"recognition_rate", Json(s.recognition_rate)},
+                       {"pose_success_rate", Json(s.pose_success_rate)},
+                       {"pose_success_rate_of_correct", Json(s.pose_success_rate_of_correct)},
+                       {"top_k_rates", top_k},
+                       {"rot_err_deg", StatsJson(s.rot_err_deg, true)},
+                       {"trans_err_mm", StatsJson(s.trans_err_mm, true)},
+                       {"add_mm", StatsJson(s.add_mm, false)},
+                       {"adds_mm", StatsJson(s.adds_mm, false)},
+                       {"inlier_fraction", StatsJson(inlier_stats, false)},
+                       {"time_ms",
+                        {{"render", TimeJson(render)},
+                         {"preprocess", TimeJson(preprocess)},
+                         {"feature", TimeJson(feature)},
+                         {"match", TimeJson(match)},
+                         {"pose", TimeJson(pose)}}}};
+    if (g < plan.train.size()) {
+      const TrainInfo& train = plan.train[g];
+      row["train"] = {{"views", train.views},
+                      {"failed_views", train.failed_views},
+                      {"entries", train.entries},
+                      {"seconds", train.seconds},
+                      {"from_cache", train.from_cache}};
+    }
+    summary["rows"].push_back(std::move(row));
+  }
+  return summary;
+}
+
+SummaryPlan PlanFromSummary(const nlohmann::json& summary, const std::string& source) {
+  CheckSummaryShape(summary, source);
+  SummaryPlan plan;
+  try {
+    plan.experiment = summary.at("experiment").get<std::string>();
+    for (const auto& axis : summary.at("sweep")) {
+      SweepAxis a;
+      a.key = axis.at("key").get<std::string>();
+      a.values = axis.at("values").get<std::vector<nlohmann::json>>();
+      plan.sweep.push_back(std::move(a));
+    }
+    plan.descriptors = summary.at("descriptors").get<std::vector<std::string>>();
+    plan.top_k = summary.at("top_k").get<int>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(
+        fmt::format("{}: expected a summary.json written by evalrun ({})", source, e.what()));
+  }
+  const std::vector<std::vector<nlohmann::json>> conditions = SweepConditions(plan.sweep);
+  plan.train.resize(conditions.size() * plan.descriptors.size());
+  for (const auto& row : summary.at("rows")) {
+    if (!row.contains("train")) continue;
+    for (size_t c = 0; c < conditions.size(); ++c) {
+      if (ConditionJson(plan.sweep, conditions[c]) != row.at("condition")) continue;
+      for (size_t d = 0; d < plan.descriptors.size(); ++d) {
+        if (plan.descriptors[d] != row.at("descriptor")) continue;
+        TrainInfo& info = plan.train[c * plan.descriptors.size() + d];
+        const auto& train = row.at("train");
+        info.views = train.value("views", size_t{0});
+        info.failed_views = train.value("failed_views", size_t{0});
+        info.entries = train.value("entries", size_t{0});
+        info.seconds = train.value("seconds", 0.0);
+        info.from_cache = train.value("from_cache", false);
+      }
+    }
+  }
+  return plan;
+}
+
+void WriteRunFiles(const std::string& folder, const std::vector<TrialRow>& rows,
+                   const std::vector<SweepAxis>& sweep, const nlohmann::json& summary, bool plots) {
+  WriteFileAtomic(folder + "/trials.csv", TrialsCsv(rows, sweep));
+  WriteFileAtomic(folder + "/summary.json", summary.dump(2) + "\n");
+  WriteFileAtomic(folder + "/summary.md", SummaryReport(summary, TableFormat::kMarkdown));
+  WriteFileAtomic(folder + "/summary.tex", SummaryReport(summary, TableFormat::kLatex));
+  if (plots) {
+    std::error_code ec;
+    std::filesystem::create_directories(folder + "/plots", ec);
+    WritePlots(summary, folder + "/plots");
+  }
+}
+
+}  // namespace evalrun

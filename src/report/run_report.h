@@ -1,0 +1,55 @@
+#pragma once
+
+// The files of a run (DESIGN.md "Output of a run"): trials.csv, summary.json, summary.md,
+// summary.tex, plots/*.svg and manifest.json, and the way back from trials.csv for merging
+// shards.
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "runner/experiment.h"
+#include "runner/results.h"
+
+namespace evalrun {
+
+// What the summary needs to know of the plan besides the rows.
+struct SummaryPlan {
+  std::string experiment;
+  std::vector<SweepAxis> sweep;
+  std::vector<std::string> descriptors;  // row order
+  int top_k = 1;
+  // [condition * descriptors + descriptor] in SweepConditions order; may be empty.
+  std::vector<TrainInfo> train;
+
+  static SummaryPlan Of(const Experiment& experiment, const std::vector<TrainInfo>& train);
+};
+
+// trials.csv: one row per trial, sorted as given; a column per sweep axis (named by its key)
+// between descriptor and object. Numbers are written shortest-round-trip, so ReadTrialsCsv
+// gives back the same doubles; NaN is an empty cell; booleans 1/0.
+std::string TrialsCsv(const std::vector<TrialRow>& rows, const std::vector<SweepAxis>& sweep);
+// The rows of a trials.csv written by TrialsCsv for the same sweep; sweep cells are matched
+// back to the axis values. Throws InputError naming the file, line and column when a cell or
+// the header is not what TrialsCsv writes.
+std::vector<TrialRow> ReadTrialsCsv(const std::string& path, const std::vector<SweepAxis>& sweep);
+
+// summary.json: {"experiment", "sweep", "descriptors", "top_k", "rows": [...]}, one row per
+// (condition, descriptor) in grid order; rows of conditions without trials (another shard's)
+// are left out. Each row: descriptor, condition, n_trials, n_failed, n_rejected,
+// recognition_rate, pose_success_rate, pose_success_rate_of_correct, top_k_rates,
+// rot_err_deg / trans_err_mm {mean, median, rmse, p95, n}, add_mm / adds_mm {mean, median},
+// inlier_fraction {mean, median}, time_ms {render, preprocess, feature, match, pose: {mean,
+// median, p95}}, train {views, failed_views, entries, seconds, from_cache}. NaN as null.
+nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>& rows);
+
+// The plan back from a summary.json (merge reads it from the shards); train infos included.
+SummaryPlan PlanFromSummary(const nlohmann::json& summary, const std::string& source);
+
+// Writes trials.csv, summary.json, summary.md, summary.tex and (when `plots`) plots/*.svg into
+// `folder`, each atomically. The caller writes manifest.json last.
+void WriteRunFiles(const std::string& folder, const std::vector<TrialRow>& rows,
+                   const std::vector<SweepAxis>& sweep, const nlohmann::json& summary, bool plots);
+
+}  // namespace evalrun

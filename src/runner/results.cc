@@ -1,0 +1,100 @@
+#include "runner/results.h"
+
+#include <cmath>
+
+namespace evalrun {
+
+TrialScore TrialRow::Score() const {
+  if (status == "failed" || status == "rejected") return FailedTrial();
+  TrialScore score;
+  score.rank = rank;
+  score.correct = correct;
+  score.pose_ok = pose_ok;
+  if (!std::isnan(rot_err_deg)) {
+    PoseErrors errors;
+    errors.rot_err_deg = rot_err_deg;
+    errors.trans_err_mm = trans_err_mm;
+    errors.add_mm = add_mm;
+    errors.adds_mm = adds_mm;
+    score.errors = errors;
+  }
+  return score;
+}
+
+namespace {
+
+nlohmann::json Number(double value) {
+  return std::isnan(value) ? nlohmann::json(nullptr) : nlohmann::json(value);
+}
+
+double NumberFrom(const nlohmann::json& j) {
+  return j.is_null() ? TrialRow::kNaN : j.get<double>();
+}
+
+}  // namespace
+
+nlohmann::json TrialRow::ToJson() const {
+  return nlohmann::json{{"trial", trial},
+                        {"descriptor", descriptor},
+                        {"condition", condition},
+                        {"object", object},
+                        {"view", view},
+                        {"view_azimuth_deg", view_azimuth_deg},
+                        {"view_elevation_deg", view_elevation_deg},
+                        {"view_roll_deg", view_roll_deg},
+                        {"view_distance_m", view_distance_m},
+                        {"points", points},
+                        {"predicted_object", predicted_object},
+                        {"rank", rank},
+                        {"correct", correct},
+                        {"match_distance", Number(match_distance)},
+                        {"rot_err_deg", Number(rot_err_deg)},
+                        {"trans_err_mm", Number(trans_err_mm)},
+                        {"add_mm", Number(add_mm)},
+                        {"adds_mm", Number(adds_mm)},
+                        {"pose_ok", pose_ok},
+                        {"inlier_fraction", Number(inlier_fraction)},
+                        {"icp_iterations", icp_iterations},
+                        {"t_render_ms", t_render_ms},
+                        {"t_preprocess_ms", t_preprocess_ms},
+                        {"t_feature_ms", t_feature_ms},
+                        {"t_match_ms", t_match_ms},
+                        {"t_pose_ms", t_pose_ms},
+                        {"status", status},
+                        {"message", message}};
+}
+
+TrialRow TrialRow::FromJson(const nlohmann::json& j) {
+  TrialRow row;
+  row.trial = j.at("trial").get<int64_t>();
+  row.descriptor = j.at("descriptor").get<std::string>();
+  row.condition = j.at("condition").get<std::vector<nlohmann::json>>();
+  row.object = j.at("object").get<std::string>();
+  row.view = j.at("view").get<int>();
+  row.view_azimuth_deg = j.at("view_azimuth_deg").get<double>();
+  row.view_elevation_deg = j.at("view_elevation_deg").get<double>();
+  row.view_roll_deg = j.at("view_roll_deg").get<double>();
+  row.view_distance_m = j.at("view_distance_m").get<double>();
+  row.points = j.at("points").get<size_t>();
+  row.predicted_object = j.at("predicted_object").get<std::string>();
+  row.rank = j.at("rank").get<int>();
+  row.correct = j.at("correct").get<bool>();
+  row.match_distance = NumberFrom(j.at("match_distance"));
+  row.rot_err_deg = NumberFrom(j.at("rot_err_deg"));
+  row.trans_err_mm = NumberFrom(j.at("trans_err_mm"));
+  row.add_mm = NumberFrom(j.at("add_mm"));
+  row.adds_mm = NumberFrom(j.at("adds_mm"));
+  row.pose_ok = j.at("pose_ok").get<bool>();
+  row.inlier_fraction = NumberFrom(j.at("inlier_fraction"));
+  row.icp_iterations = j.at("icp_iterations").get<int>();
+  row.t_render_ms = j.at("t_render_ms").get<double>();
+  row.t_preprocess_ms = j.at("t_preprocess_ms").get<double>();
+  row.t_feature_ms = j.at("t_feature_ms").get<double>();
+  row.t_match_ms = j.at("t_match_ms").get<double>();
+  row.t_pose_ms = j.at("t_pose_ms").get<double>();
+  row.status = j.at("status").get<std::string>();
+  row.message = j.at("message").get<std::string>();
+  return row;
+}
+
+}  // namespace evalrun

@@ -1,0 +1,60 @@
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "metrics/score.h"
+
+namespace evalrun {
+
+// One trial: one descriptor on one test view of one object under one condition. The row of
+// trials.csv (DESIGN.md "Output of a run"); units are the reports' (degrees, millimetres).
+struct TrialRow {
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+  int64_t trial = 0;  // the test case's index in the plan: rows sort by (trial, descriptor)
+  std::string descriptor;
+  std::vector<nlohmann::json> condition;  // one value per sweep axis
+  std::string object;
+  int view = 0;
+  double view_azimuth_deg = 0, view_elevation_deg = 0, view_roll_deg = 0, view_distance_m = 0;
+  size_t points = 0;  // object points after preprocessing
+  std::string predicted_object;
+  int rank = 0;  // of the true object among the ranked predictions (0: not among them)
+  bool correct = false;
+  double match_distance = kNaN;
+  // Pose errors of the predicted pose against the truth, measured in the true object's frame
+  // (NaN without a pose); lower is better.
+  double rot_err_deg = kNaN, trans_err_mm = kNaN, add_mm = kNaN, adds_mm = kNaN;
+  bool pose_ok = false;
+  double inlier_fraction = kNaN;  // verification score
+  int icp_iterations = 0;
+  double t_render_ms = 0, t_preprocess_ms = 0, t_feature_ms = 0, t_match_ms = 0, t_pose_ms = 0;
+  // "ok"; "failed" (no prediction: empty view, descriptor error); "rejected" (verification
+  // withdrew the prediction); "refine_failed" (ICP failed; the initial pose is scored).
+  std::string status = "ok";
+  std::string message;
+
+  // What the aggregation counts (AggregateTrials).
+  TrialScore Score() const;
+
+  // Lossless JSON form (the journal's): doubles round-trip, NaN as null.
+  nlohmann::json ToJson() const;
+  static TrialRow FromJson(const nlohmann::json& j);  // throws nlohmann::json::exception
+};
+
+// What training one descriptor took (summary.json "train").
+struct TrainInfo {
+  size_t views = 0;         // training views described into the database
+  size_t failed_views = 0;  // training views the descriptor could not describe
+  size_t entries = 0;       // database rows (OUR-CVFH: several per view)
+  double seconds = 0;       // render + preprocess + describe, wall time; from the cache's record
+  bool from_cache = false;
+  std::string cache_file;
+};
+
+}  // namespace evalrun

@@ -1,0 +1,449 @@
+#include "runner/run.h"
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "config/fields.h"
+#include "match/matcher.h"
+#include "metrics/model_distance.h"
+#include "metrics/score.h"
+#include "pose/estimate.h"
+#include "preprocess/backproject.h"
+#include "preprocess/pipeline.h"
+#include "preprocess/view_io.h"
+#include "render/renderer.h"
+#include "runner/progress.h"
+#include "runner/training.h"
+#include "util/error.h"
+#include "util/hash.h"
+#include "util/log.h"
+#include "util/parallel.h"
+#include "util/random.h"
+#include "util/timer.h"
+
+namespace evalrun {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+// One (condition, object, test view): rendered, perturbed and preprocessed once, then run
+// through every descriptor.
+struct TestCase {
+  size_t condition;
+  size_t object;
+  int view;
+  ViewPoint view_point;
+};
+
+// What every trial of one condition shares.
+struct ConditionState {
+  Experiment experiment;
+  std::vector<nlohmann::json> values;
+  std::vector<std::shared_ptr<const TrainedDescriptor>> trained;  // per descriptor
+  std::vector<std::shared_ptr<const Matcher>> matchers;           // per descriptor
+};
+
+// The journal: a header line naming the run, then one line per finished test case. Lines are
+// appended and flushed one at a time, so a kill loses at most the line being written, which
+// resume ignores.
+class Journal {
+ public:
+  // Reads an existing journal (only with `resume`: otherwise it is an error, so an unfinished
+  // run is never overwritten by accident). Nothing is written until Open.
+  Journal(const std::string& path, const nlohmann::json& header, bool resume,
+          std::map<int64_t, std::vector<TrialRow>>* finished)
+      : path_(path), header_(header) {
+    std::error_code ec;
+    exists_ = std::filesystem::exists(path, ec);
+    if (exists_ && !resume)
+      throw InputError(path +
+                       ": an unfinished run left this journal: pass --resume to continue it, "
+                       "or delete it (or choose another --out) to start over");
+    if (exists_) Read(header, finished);
+  }
+  // Called once training succeeded: a run refused before its first trial leaves no journal.
+  void Open() {
+    file_ = std::fopen(path_.c_str(), exists_ ? "ab" : "wb");
+    if (file_ == nullptr) throw InputError(path_ + ": cannot write the journal");
+    if (!exists_) Append(header_.dump());
+    if (needs_newline_) std::fputc('\n', file_);  // after a line a kill cut short
+  }
+  ~Journal() {
+    if (file_ != nullptr) std::fclose(file_);
+  }
+  Journal(const Journal&) = delete;
+  Journal& operator=(const Journal&) = delete;
+
+  void Record(int64_t test_case, const std::vector<TrialRow>& rows) {
+    nlohmann::json line{{"test_case", test_case}, {"rows", nlohmann::json::array()}};
+    for (const TrialRow& row : rows) line["rows"].push_back(row.ToJson());
+    std::lock_guard<std::mutex> lock(mutex_);
+    Append(line.dump());
+  }
+
+ private:
+  void Append(const std::string& line) {
+    if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() ||
+        std::fputc('\n', file_) == EOF || std::fflush(file_) != 0)
+      throw std::runtime_error(path_ + ": cannot append to the journal (disk full?)");
+  }
+
+  void Read(const nlohmann::json& header, std::map<int64_t, std::vector<TrialRow>>* finished) {
+    std::ifstream in(path_);
+    std::string line;
+    if (!std::getline(in, line)) return;  // empty: killed before the header; start afresh
+    nlohmann::json found = nlohmann::json::parse(line, nullptr, false);
+    for (const char* key : {"config_hash", "shard"}) {
+      if (found.is_discarded() || !found.contains(key) || found[key] != header[key])
+        throw InputError(fmt::format(
+            "{}: {}: expected {} (this run), found {}: the journal belongs to another run; "
+            "choose another --out or delete it",
+            path_, key, header[key].dump(),
+            found.is_discarded() || !found.contains(key) ? "none" : found[key].dump()));
+    }
+    size_t skipped = 0;
+    while (std::getline(in, line)) {
+      nlohmann::json entry = nlohmann::json::parse(line, nullptr, false);
+      try {
+        std::vector<TrialRow> rows;
+        for (const auto& row : entry.at("rows")) rows.push_back(TrialRow::FromJson(row));
+        (*finished)[entry.at("test_case").get<int64_t>()] = std::move(rows);
+      } catch (const nlohmann::json::exception&) {
+        ++skipped;  // the line a kill cut short: its test case runs again
+      }
+    }
+    if (skipped > 0)
+      Log(LogLevel::kWarning, "{}: {} incomplete line(s) ignored; those trials run again", path_,
+          skipped);
+    // A cut line has no newline: start appending on a fresh line.
+    std::ifstream tail(path_, std::ios::binary | std::ios::ate);
+    if (tail.tellg() > 0) {
+      tail.seekg(-1, std::ios::end);
+      if (tail.get() != '\n') needs_newline_ = true;
+    }
+  }
+
+  std::string path_;
+  nlohmann::json header_;
+  bool exists_ = false;
+  std::FILE* file_ = nullptr;
+  std::mutex mutex_;
+  bool needs_newline_ = false;
+};
+
+// Runs every descriptor on one prepared test view.
+std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Catalog& catalog,
+                                     const std::vector<PoseModel>& pose_models,
+                                     const std::vector<MetricModel>& metric_models,
+                                     const TestCase& test, const Observation& observation,
+                                     const Pose& gt_cam_from_model, const TrialRow& base) {
+  const ExperimentOptions& options = condition.experiment.options;
+  const ObjectModel& object = catalog.objects[test.object];
+  std::vector<TrialRow> rows;
+  for (size_t d = 0; d < condition.experiment.descriptors.size(); ++d) {
+    const DescriptorEntry& entry = condition.experiment.descriptors[d];
+    TrialRow row = base;
+    row.descriptor = entry.label;
+    auto fail = [&](const std::string& message) {
+      row.status = "failed";
+      row.message = message;
+    };
+    if (observation.points.empty()) {
+      fail("empty view: no object points after preprocessing");
+      rows.push_back(std::move(row));
+      continue;
+    }
+    try {
+      Timer timer;
+      const Signature signature = entry.descriptor->Compute(observation);
+      row.t_feature_ms = timer.ElapsedMs();
+      if (signature.empty()) throw DescriptorError("the descriptor returned no histogram");
+
+      timer.Restart();
+      const Matcher& matcher = *condition.matchers[d];
+      const size_t k = static_cast<size_t>(std::max(options.matcher.k, options.metrics.top_k));
+      const std::vector<Match> matches =
+          matcher.Search(signature.histograms, k, MatchGroup::kObject);
+      row.t_match_ms = timer.ElapsedMs();
+      if (matches.empty()) throw DescriptorError("the matcher found no match");
+      std::vector<std::string> ranked;
+      for (const Match& match : matches)
+        ranked.push_back(catalog.objects[matcher.database().label(match.entry).object].id);
+      const Match& best = matches.front();
+      const EntryLabel& label = matcher.database().label(best.entry);
+      row.predicted_object = ranked.front();
+      row.match_distance = best.distance;
+
+      timer.Restart();
+      const TrainedDescriptor& trained = *condition.trained[d];
+      const TrainingView& train_view = trained.views[label.object][label.view];
+      Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+      for (const auto& p : observation.points.xyz) centroid += p;
+      centroid /= static_cast<float>(observation.points.size());
+      const InitialPose initial =
+          EstimateInitialPose(options.pose.initial, train_view, label.histogram, centroid,
+                              signature.frames, signature.frame_valid, best.query_histogram);
+      const PoseModel& predicted_model = pose_models[label.object];
+      const RefineResult refined = RefinePose(observation.points, predicted_model,
+                                              initial.cam_from_model, options.pose.refine);
+      row.icp_iterations = refined.iterations;
+      if (!refined.ok) {
+        row.status = "refine_failed";
+        row.message = refined.message;
+      }
+      const Verification verification =
+          VerifyPose(observation.points, predicted_model, refined.cam_from_model, options.verify);
+      row.inlier_fraction = verification.inlier_fraction;
+      row.t_pose_ms = timer.ElapsedMs();
+      if (!verification.accepted) {
+        row.status = "rejected";
+        row.message = fmt::format("inlier fraction {:.3f} below verify.min_inlier_fraction {}",
+                                  verification.inlier_fraction, options.verify.min_inlier_fraction);
+        rows.push_back(std::move(row));
+        continue;
+      }
+      const TrialScore score =
+          ScoreTrial(object.id, ranked, std::optional<Pose>(refined.cam_from_model),
+                     gt_cam_from_model, metric_models[test.object], options.metrics.success);
+      row.rank = score.rank;
+      row.correct = score.correct;
+      row.pose_ok = score.pose_ok;
+      if (score.errors) {
+        row.rot_err_deg = score.errors->rot_err_deg;
+        row.trans_err_mm = score.errors->trans_err_mm;
+        row.add_mm = score.errors->add_mm;
+        row.adds_mm = score.errors->adds_mm;
+      }
+    } catch (const DescriptorError& e) {
+      fail(e.what());
+    } catch (const std::logic_error&) {
+      throw;  // a broken invariant is a bug, not a trial result
+    } catch (const std::runtime_error& e) {
+      fail(e.what());  // e.g. PCL reporting a degenerate input
+    }
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+}  // namespace
+
+RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
+                        const RunSettings& settings) {
+  const ExperimentOptions& options = experiment.options;
+  EVALRUN_CHECK(settings.shard_count >= 1 && settings.shard_index >= 0 &&
+                    settings.shard_index < settings.shard_count,
+                "shard index out of range");
+  if (experiment.descriptors.empty())
+    throw InputError(experiment.config_path +
+                     ": descriptors: expected at least one descriptor, found none (known: " +
+                     fmt::format("{}", fmt::join(DescriptorNames(), ", ")) + ")");
+  RunResult result;
+  result.threads = ResolveThreadCount(settings.threads);
+  Timer wall;
+
+  // The plan: conditions x objects x test views, in this order; a shard takes every
+  // shard_count-th test case.
+  std::vector<ConditionState> conditions;
+  for (const auto& values : SweepConditions(options.sweep)) {
+    ConditionState state;
+    state.experiment = ApplyCondition(experiment, values);
+    state.values = values;
+    conditions.push_back(std::move(state));
+  }
+  std::vector<TestCase> plan;
+  for (size_t c = 0; c < conditions.size(); ++c) {
+    const ExperimentOptions& condition_options = conditions[c].experiment.options;
+    for (size_t o = 0; o < catalog.objects.size(); ++o) {
+      // Test views do not depend on the condition unless it changes the test options: every
+      // condition sees the same views (paired comparisons).
+      Rng rng = MakeRng(condition_options.seed, {"views", "test", catalog.objects[o].id});
+      const std::vector<ViewPoint> views = condition_options.test.Generate(rng);
+      for (size_t v = 0; v < views.size(); ++v)
+        plan.push_back({c, o, static_cast<int>(v), views[v]});
+    }
+  }
+  result.test_cases_total = plan.size();
+  std::vector<size_t> mine;
+  std::vector<bool> condition_needed(conditions.size(), false);
+  for (size_t i = 0; i < plan.size(); ++i) {
+    if (static_cast<int>(i % settings.shard_count) != settings.shard_index) continue;
+    mine.push_back(i);
+    condition_needed[plan[i].condition] = true;
+  }
+  result.test_cases = mine.size();
+
+  // The journal first: a journal of another run fails before any training.
+  std::map<int64_t, std::vector<TrialRow>> finished;
+  std::unique_ptr<Journal> journal;
+  if (!settings.out_folder.empty()) {
+    const nlohmann::json header{
+        {"config_hash", experiment.hash},
+        {"shard", fmt::format("{}/{}", settings.shard_index + 1, settings.shard_count)},
+        {"test_cases", plan.size()}};
+    journal = std::make_unique<Journal>(settings.out_folder + "/" + kJournalFile, header,
+                                        settings.resume, &finished);
+  }
+  for (auto it = finished.begin(); it != finished.end();) {
+    const bool ours = it->first >= 0 && static_cast<size_t>(it->first) < plan.size() &&
+                      static_cast<int>(it->first % settings.shard_count) == settings.shard_index;
+    it = ours ? std::next(it) : finished.erase(it);
+  }
+  result.test_cases_resumed = finished.size();
+  if (!finished.empty())
+    Log(LogLevel::kInfo, "resuming: {} of {} test cases already done", finished.size(),
+        mine.size());
+
+  // Training: one database per distinct training key, shared by the conditions that agree on
+  // everything training depends on (a sweep over test perturbations trains once).
+  const size_t descriptor_count = experiment.descriptors.size();
+  result.train.resize(conditions.size() * descriptor_count);
+  std::map<std::string, std::shared_ptr<const TrainedDescriptor>> trained_by_key;
+  std::map<std::string, std::shared_ptr<const Matcher>> matcher_by_key;
+  TrainSettings train_settings;
+  train_settings.threads = settings.threads;
+  train_settings.cache_folder = settings.cache_folder;
+  train_settings.progress = settings.progress;
+  for (size_t c = 0; c < conditions.size(); ++c) {
+    ConditionState& condition = conditions[c];
+    if (!condition_needed[c]) continue;
+    const std::vector<DescriptorEntry>& entries = condition.experiment.descriptors;
+    EVALRUN_CHECK(entries.size() == descriptor_count, "a condition changed the descriptor list");
+    std::vector<std::string> keys;
+    std::vector<const DescriptorEntry*> missing;
+    std::vector<std::string> missing_keys;
+    for (const DescriptorEntry& entry : entries) {
+      keys.push_back(TrainingKey(condition.experiment, catalog, entry));
+      if (!trained_by_key.count(keys.back()) &&
+          std::find(missing_keys.begin(), missing_keys.end(), keys.back()) == missing_keys.end()) {
+        missing.push_back(&entry);
+        missing_keys.push_back(keys.back());
+      }
+    }
+    if (!missing.empty()) {
+      std::vector<TrainedDescriptor> trained =
+          TrainDescriptors(condition.experiment, catalog, missing, train_settings);
+      for (size_t i = 0; i < trained.size(); ++i)
+        trained_by_key[missing_keys[i]] =
+            std::make_shared<const TrainedDescriptor>(std::move(trained[i]));
+    }
+    for (size_t d = 0; d < descriptor_count; ++d) {
+      auto trained = trained_by_key.at(keys[d]);
+      condition.trained.push_back(trained);
+      result.train[c * descriptor_count + d] = trained->info;
+      const std::string matcher_key =
+          keys[d] + WriteOptions(condition.experiment.options.matcher).dump();
+      auto& matcher = matcher_by_key[matcher_key];
+      if (matcher == nullptr) {
+        matcher = CreateMatcher(condition.experiment.options.matcher, trained->database,
+                                entries[d].descriptor->default_distance(),
+                                DeriveSeed(options.seed, {"matcher", entries[d].label}),
+                                settings.threads);
+      }
+      condition.matchers.push_back(matcher);
+    }
+  }
+
+  // Per object, built once and shared by every trial thread.
+  std::vector<PoseModel> pose_models;
+  std::vector<MetricModel> metric_models;
+  for (const ObjectModel& object : catalog.objects) {
+    pose_models.emplace_back(object, static_cast<size_t>(options.pose.model_points),
+                             DeriveSeed(options.seed, {"pose-model", object.id}));
+    metric_models.emplace_back(
+        SubsamplePoints(object.mesh.positions,
+                        static_cast<size_t>(options.metrics.max_model_points)),
+        object.symmetry);
+  }
+
+  if (journal) journal->Open();
+  std::vector<size_t> to_run;
+  for (size_t i : mine)
+    if (!finished.count(static_cast<int64_t>(i))) to_run.push_back(i);
+  std::vector<std::vector<TrialRow>> case_rows(plan.size());
+  for (auto& [index, rows] : finished) case_rows[static_cast<size_t>(index)] = std::move(rows);
+
+  if (!to_run.empty())
+    Log(LogLevel::kInfo, "testing: {} test cases x {} descriptors on {} threads", to_run.size(),
+        descriptor_count, result.threads);
+  Progress progress("testing", mine.size(), settings.progress, mine.size() - to_run.size());
+  std::atomic<size_t> next{0};
+  ParallelFor(static_cast<size_t>(result.threads), result.threads, [&](size_t, int) {
+    std::unique_ptr<Renderer> renderer = CreateOsmesaRenderer(options.camera, options.render);
+    RenderedView clean, perturbed;
+    Cloud cloud;
+    for (size_t n = next.fetch_add(1); n < to_run.size(); n = next.fetch_add(1)) {
+      const size_t index = to_run[n];
+      const TestCase& test = plan[index];
+      const ConditionState& condition = conditions[test.condition];
+      const ExperimentOptions& condition_options = condition.experiment.options;
+      const ObjectModel& object = catalog.objects[test.object];
+      const std::string view_name = std::to_string(test.view);
+
+      TrialRow base;
+      base.trial = static_cast<int64_t>(index);
+      base.condition = condition.values;
+      base.object = object.id;
+      base.view = test.view;
+      base.view_azimuth_deg = test.view_point.azimuth * kRadToDeg;
+      base.view_elevation_deg = test.view_point.elevation * kRadToDeg;
+      base.view_roll_deg = test.view_point.roll * kRadToDeg;
+      base.view_distance_m = test.view_point.distance;
+
+      // Perturbation seeds name the object and view but not the condition: every condition of
+      // a sweep draws the same random numbers (common random numbers), so the difference
+      // between two columns is the swept parameter's effect, not a different noise sample.
+      RenderSetup setup{CamFromModelForView(test.view_point), condition_options.lighting};
+      PerturbationRecord record;
+      Timer timer;
+      Rng before = MakeRng(options.seed, {"perturb-before", object.id, view_name});
+      condition.experiment.perturb->BeforeRender(&setup, &record, before);
+      renderer->Render(object, setup.cam_from_model, setup.lighting, &clean);
+      clean.object_id = object.id;
+      const RenderedView* view = &clean;
+      if (!condition.experiment.perturb->empty()) {
+        Rng after = MakeRng(options.seed, {"perturb-after", object.id, view_name});
+        // A copy: the renderer clears only what it drew last, and noise reaches the background.
+        condition.experiment.perturb->Apply(clean, &perturbed, &record, after);
+        view = &perturbed;
+      }
+      base.t_render_ms = timer.ElapsedMs();
+      timer.Restart();
+      BackProject(*view, &cloud);
+      Observation observation;
+      observation.points =
+          Preprocess(cloud, view->mask, view->intrinsics, condition_options.preprocess);
+      observation.view = view;
+      observation.id = fmt::format("{}/test/{}", object.id, test.view);
+      base.points = observation.points.size();
+      base.t_preprocess_ms = timer.ElapsedMs();
+      if (!settings.views_folder.empty()) {
+        WriteViewFiles(*view, setup.lighting,
+                       fmt::format("{}/c{}/{}/test_{:04d}", settings.views_folder, test.condition,
+                                   object.id, test.view));
+      }
+      std::vector<TrialRow> rows = RunDescriptors(condition, catalog, pose_models, metric_models,
+                                                  test, observation, setup.cam_from_model, base);
+      if (journal) journal->Record(base.trial, rows);
+      case_rows[index] = std::move(rows);
+      progress.Advance();
+    }
+  });
+  progress.Finish();
+
+  for (size_t i : mine)
+    for (TrialRow& row : case_rows[i]) result.rows.push_back(std::move(row));
+  result.wall_seconds = wall.ElapsedSeconds();
+  return result;
+}
+
+}  // namespace evalrun

@@ -1,0 +1,1 @@
+evalrun_test(integration_test SOURCES colour_blind_test.cc DEPS evalrun_report evalrun_runner)

@@ -1,0 +1,2 @@
+evalrun_test(pose_test SOURCES pose_test.cc DEPS evalrun_pose)
+evalrun_benchmark(pose_bench SOURCES pose_bench.cc DEPS evalrun_pose)

@@ -1,0 +1,483 @@
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "config/document.h"
+#include "config/fields.h"
+#include "dataset/primitives.h"
+#include "geometry/test_shapes.h"
+#include "pose/estimate.h"
+#include "util/error.h"
+
+namespace evalrun {
+namespace {
+
+using test::Rot;
+
+const Eigen::Vector3d kBoxExtent(0.10, 0.06, 0.04);
+
+ObjectModel MakeObject(const std::string& id, Mesh mesh) {
+  ObjectModel object;
+  object.id = id;
+  object.source = "generated:" + id;
+  object.mesh = std::move(mesh);
+  return object;
+}
+
+ObjectModel Box() { return MakeObject("box", MakeBox(kBoxExtent)); }
+ObjectModel Torus() { return MakeObject("torus", MakeTorus(0.05, 0.02, 0.0002)); }
+
+// A pose that looks at the object from 0.7 m, turned so three faces of the box are visible.
+const Pose kTruth(Rot(35, Eigen::Vector3d(1, 0.6, 0.2)), Eigen::Vector3d(0.03, -0.02, 0.7));
+
+// The camera-facing half of a dense surface sample (not the PoseModel's own points), in the
+// camera frame: a partial view without self-occlusion, which is exact for the box.
+PointSet PartialView(const ObjectModel& object, const Pose& cam_from_model, size_t samples) {
+  const PoseModel dense(object, samples, /*seed=*/777);
+  PointSet view;
+  for (size_t i = 0; i < dense.size(); ++i) {
+    const Eigen::Vector3d x = cam_from_model * dense.points()[i].cast<double>();
+    const Eigen::Vector3d n = cam_from_model.rotation * dense.normals()[i].cast<double>();
+    if (n.dot(x) < 0) view.xyz.push_back(x.cast<float>());
+  }
+  return view;
+}
+
+Pose Perturb(const Pose& pose, double deg, double mm) {
+  return Pose(Rot(deg, Eigen::Vector3d(0.3, -1, 0.5)) * pose.rotation,
+              pose.translation + Eigen::Vector3d(1, 1, -1).normalized() * mm / 1000);
+}
+
+double RotErrDeg(const Pose& a, const Pose& b) {
+  return RotationAngleBetween(a.rotation, b.rotation) * 180 / M_PI;
+}
+double TransErrMm(const Pose& a, const Pose& b) {
+  return (a.translation - b.translation).norm() * 1000;
+}
+
+// ---------------------------------------------------------------------------- PoseModel
+
+TEST(PoseModelTest, BoxSamplesLieOnFacesWithOutwardUnitNormals) {
+  const PoseModel model(Box(), 5000, 1);
+  ASSERT_EQ(model.size(), 5000u);
+  ASSERT_EQ(model.normals().size(), 5000u);
+  EXPECT_EQ(model.index().size(), 5000u);
+  const Eigen::Vector3d half = kBoxExtent / 2;
+  int on_x = 0;
+  for (size_t i = 0; i < model.size(); ++i) {
+    const Eigen::Vector3d p = model.points()[i].cast<double>();
+    const Eigen::Vector3d n = model.normals()[i].cast<double>();
+    EXPECT_NEAR(n.norm(), 1.0, 1e-6);
+    int face = -1;
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_LE(std::abs(p[a]), half[a] + 1e-6);
+      if (std::abs(std::abs(p[a]) - half[a]) < 1e-6 && std::abs(n[a]) > 0.999) face = a;
+    }
+    ASSERT_GE(face, 0) << "point " << i << " (" << p.transpose() << ") is on no face";
+    EXPECT_GT(n[face] * p[face], 0) << "normal points inward at " << p.transpose();
+    if (face == 0) ++on_x;
+  }
+  // Area weighting: the two x faces are 0.06 * 0.04 of the 2 * (60 + 40 + 24) cm^2.
+  const double expected = 24.0 / 124.0;
+  EXPECT_NEAR(on_x / 5000.0, expected, 0.02);
+}
+
+TEST(PoseModelTest, DeterministicPerSeedAndObject) {
+  const ObjectModel box = Box();
+  const PoseModel a(box, 1000, 5), b(box, 1000, 5), c(box, 1000, 6);
+  EXPECT_EQ(a.points(), b.points());
+  EXPECT_EQ(a.normals(), b.normals());
+  EXPECT_NE(a.points(), c.points());
+  ObjectModel renamed = box;
+  renamed.id = "other";
+  EXPECT_NE(PoseModel(renamed, 1000, 5).points(), a.points());
+}
+
+TEST(PoseModelTest, TorusSamplesOnTheSmoothSurface) {
+  const PoseModel model(Torus(), 3000, 2);
+  ASSERT_EQ(model.size(), 3000u);
+  for (size_t i = 0; i < model.size(); ++i) {
+    const Eigen::Vector3d p = model.points()[i].cast<double>();
+    const Eigen::Vector3d n = model.normals()[i].cast<double>();
+    const Eigen::Vector3d centre = 0.05 * Eigen::Vector3d(p.x(), p.y(), 0).normalized();
+    EXPECT_NEAR((p - centre).norm(), 0.02, 0.0003);  // within the chord error
+    EXPECT_NEAR(n.norm(), 1.0, 1e-6);
+    EXPECT_GT(n.dot((p - centre).normalized()), 0.99);  // the analytic normal, outward
+  }
+}
+
+TEST(PoseModelTest, PointCloudsAreSubsampledEvenly) {
+  Mesh cloud;
+  cloud.is_point_cloud = true;
+  std::mt19937 rng(3);
+  cloud.positions = test::RandomBox(1000, Eigen::Vector3d(0.05, 0.05, 0.001), &rng);
+  const PoseModel model(MakeObject("cloud", cloud), 100, 0);
+  ASSERT_EQ(model.size(), 100u);
+  for (size_t i = 0; i < 100; ++i) {
+    EXPECT_EQ(model.points()[i], cloud.positions[i * 10]);
+    EXPECT_NEAR(model.normals()[i].norm(), 1.0f, 1e-5f);
+    EXPECT_GT(std::abs(model.normals()[i].z()), 0.9f);  // a thin slab: normals along z
+  }
+  EXPECT_EQ(PoseModel(MakeObject("cloud", cloud), 5000, 0).size(), 1000u);
+}
+
+// Nearest with any hint is the exact nearest neighbour (ties aside: same distance).
+TEST(PoseModelTest, NearestWithHintsIsExact) {
+  for (const ObjectModel& object : {Box(), Torus()}) {
+    const PoseModel model(object, 3000, 4);
+    ASSERT_GT(model.neighbour_radius(), 0);
+    std::mt19937 rng(9);
+    std::uniform_int_distribution<size_t> pick(0, model.size() - 1);
+    std::normal_distribution<double> offset(0, 0.004);
+    int settled_near = 0;
+    for (int trial = 0; trial < 3000; ++trial) {
+      const size_t at = pick(rng);
+      const Eigen::Vector3d query =
+          model.index().points()[at] + Eigen::Vector3d(offset(rng), offset(rng), offset(rng));
+      const double exact = model.index().NearestSquaredDistance(query);
+      // Hints: the right point's neighbourhood, a random point, none.
+      for (size_t hint : {at, pick(rng), PoseModel::kNoPoint}) {
+        size_t nearest = 0;
+        const double d = model.Nearest(query, hint, 1.0, &nearest);
+        ASSERT_EQ(d, exact) << object.id << " trial " << trial;
+        ASSERT_EQ(SquaredDistance(query, model.index().points()[nearest]), exact);
+        // Bounded: nothing when the nearest is not strictly within the bound.
+        EXPECT_EQ(model.Nearest(query, hint, exact, &nearest),
+                  std::numeric_limits<double>::infinity());
+        EXPECT_EQ(nearest, PoseModel::kNoPoint);
+      }
+      settled_near += exact < 1e-6;
+    }
+    EXPECT_GT(settled_near, 100);
+  }
+}
+
+TEST(PoseModelTest, EmptyMeshGivesAnEmptyModel) {
+  const PoseModel model(MakeObject("empty", Mesh()), 100, 0);
+  EXPECT_TRUE(model.empty());
+  EXPECT_TRUE(model.index().empty());
+}
+
+// ---------------------------------------------------------------------------- initial pose
+
+TEST(InitialPoseTest, CentroidRecoversATranslatedView) {
+  TrainingView train;
+  train.cam_from_model = kTruth;
+  train.centroid_cam = Eigen::Vector3f(0.031f, -0.018f, 0.68f);
+  const Eigen::Vector3d shift(-0.12, 0.05, 0.3);
+  const Pose moved(kTruth.rotation, kTruth.translation + shift);
+  const Pose estimate = CentroidInitialPose(train, train.centroid_cam + shift.cast<float>());
+  EXPECT_LT(RotErrDeg(estimate, moved), 1e-9);
+  EXPECT_LT(TransErrMm(estimate, moved), 1e-4);  // the centroid is float
+}
+
+TEST(InitialPoseTest, FrameAlignmentRecoversARigidMotion) {
+  TrainingView train;
+  train.cam_from_model = kTruth;
+  train.centroid_cam = Eigen::Vector3f::Zero();
+  train.frames = {Pose(Rot(10, Eigen::Vector3d::UnitZ()), Eigen::Vector3d(0, 0, 0.6)),
+                  Pose(Rot(70, Eigen::Vector3d(1, 2, 0)), Eigen::Vector3d(0.01, 0.02, 0.65))};
+  train.frame_valid = {false, true};
+  // The object moves by `motion` in the camera frame; its surface frames move with it.
+  const Pose motion(Rot(40, Eigen::Vector3d(0.2, 1, -0.4)), Eigen::Vector3d(0.1, -0.05, 0.2));
+  const Pose scene_truth = motion * kTruth;
+  const Pose scene_frame = motion * train.frames[1];
+
+  const auto estimate = FrameInitialPose(train, 1, scene_frame, true);
+  ASSERT_TRUE(estimate.has_value());
+  EXPECT_LT(RotErrDeg(*estimate, scene_truth), 1e-6);
+  EXPECT_LT(TransErrMm(*estimate, scene_truth), 1e-9);
+
+  EXPECT_FALSE(FrameInitialPose(train, 1, scene_frame, false).has_value());
+  EXPECT_FALSE(FrameInitialPose(train, 0, scene_frame, true).has_value());  // invalid in training
+  EXPECT_FALSE(FrameInitialPose(train, 2, scene_frame, true).has_value());  // no such frame
+  EXPECT_FALSE(FrameInitialPose(train, -1, scene_frame, true).has_value());
+
+  // From a Signature's arrays and the Match's query histogram.
+  const std::vector<Pose> scene_frames = {Pose(), scene_frame};
+  const auto from_arrays = FrameInitialPose(train, 1, scene_frames, {true, true}, 1);
+  ASSERT_TRUE(from_arrays.has_value());
+  EXPECT_LT(TransErrMm(*from_arrays, scene_truth), 1e-9);
+  EXPECT_TRUE(FrameInitialPose(train, 1, scene_frames, {}, 1).has_value());  // empty: all valid
+  EXPECT_FALSE(FrameInitialPose(train, 1, scene_frames, {true, false}, 1).has_value());
+  EXPECT_FALSE(FrameInitialPose(train, 1, scene_frames, {true, true}, 5).has_value());
+
+  // kFrame falls back to the centroid without valid frames; kCentroid ignores them.
+  const Eigen::Vector3f centroid(0.1f, 0, 0.8f);
+  const InitialPose framed =
+      EstimateInitialPose(InitialPoseMethod::kFrame, train, 1, centroid, scene_frames, {}, 1);
+  EXPECT_TRUE(framed.from_frame);
+  EXPECT_LT(TransErrMm(framed.cam_from_model, scene_truth), 1e-9);
+  const InitialPose fallback =
+      EstimateInitialPose(InitialPoseMethod::kFrame, train, 0, centroid, scene_frames, {}, 1);
+  EXPECT_FALSE(fallback.from_frame);
+  EXPECT_LT(TransErrMm(fallback.cam_from_model, CentroidInitialPose(train, centroid)), 1e-12);
+  EXPECT_FALSE(
+      EstimateInitialPose(InitialPoseMethod::kCentroid, train, 1, centroid, scene_frames, {}, 1)
+          .from_frame);
+}
+
+// ---------------------------------------------------------------------------- refinement
+
+struct RefineCase {
+  const char* shape;
+  RefineMethod method;
+};
+
+class RefineConvergenceTest : public testing::TestWithParam<RefineCase> {};
+
+std::string CaseName(const testing::TestParamInfo<RefineCase>& param_info) {
+  return std::string(param_info.param.shape) +
+         (param_info.param.method == RefineMethod::kIcp ? "Icp" : "PointToPlane");
+}
+
+TEST_P(RefineConvergenceTest, ConvergesFromAPerturbedStart) {
+  const bool torus = std::string(GetParam().shape) == "torus";
+  const ObjectModel object = torus ? Torus() : Box();
+  const PoseModel model(object, 5000, 1);
+  const PointSet observed = PartialView(object, kTruth, 6000);
+  ASSERT_GT(observed.size(), 1500u);
+  RefineOptions options;
+  options.method = GetParam().method;
+  options.max_time_ms = 10000;  // the accuracy under test, not this machine's load
+  const Pose initial = Perturb(kTruth, 5, 10);
+  const RefineResult result = RefinePose(observed, model, initial, options);
+  ASSERT_TRUE(result.ok) << result.message;
+  // A torus turned about its axis looks the same: only the axis is observable.
+  const double rot_err_deg =
+      torus ? std::acos(std::min(
+                  1.0, (result.cam_from_model.rotation.col(2)).dot(kTruth.rotation.col(2)))) *
+                  180 / M_PI
+            : RotErrDeg(result.cam_from_model, kTruth);
+  EXPECT_LT(rot_err_deg, 0.5);
+  EXPECT_LT(TransErrMm(result.cam_from_model, kTruth), 1.0);
+  std::cout << "[ info ] " << CaseName({GetParam(), 0}) << ": " << rot_err_deg << " deg, "
+            << TransErrMm(result.cam_from_model, kTruth) << " mm, " << result.iterations
+            << " iterations, converged " << result.converged << "\n";
+  EXPECT_GE(result.iterations, 1);
+  // Point-to-plane converges in a few steps; point-to-point creeps (linear convergence).
+  if (GetParam().method == RefineMethod::kPointToPlane) {
+    EXPECT_TRUE(result.converged);
+  }
+  EXPECT_TRUE(result.message.empty()) << result.message;
+  EXPECT_LT(result.rmse_mm, 2.0);
+  EXPECT_GT(result.correspondences, 900u);
+  // The same result on every call and from any thread.
+  RefineResult again[2];
+  std::thread t0([&] { again[0] = RefinePose(observed, model, initial, options); });
+  std::thread t1([&] { again[1] = RefinePose(observed, model, initial, options); });
+  t0.join();
+  t1.join();
+  for (const RefineResult& other : again) {
+    EXPECT_EQ(other.cam_from_model.ToMatrix(), result.cam_from_model.ToMatrix());
+    EXPECT_EQ(other.iterations, result.iterations);
+    EXPECT_EQ(other.rmse_mm, result.rmse_mm);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, RefineConvergenceTest,
+                         testing::Values(RefineCase{"box", RefineMethod::kIcp},
+                                         RefineCase{"box", RefineMethod::kPointToPlane},
+                                         RefineCase{"torus", RefineMethod::kIcp},
+                                         RefineCase{"torus", RefineMethod::kPointToPlane}),
+                         CaseName);
+
+TEST(RefineTest, FarOffStartFailsWithAMessage) {
+  const ObjectModel object = Box();
+  const PoseModel model(object, 5000, 1);
+  const PointSet observed = PartialView(object, kTruth, 4000);
+  const Pose initial(kTruth.rotation, kTruth.translation + Eigen::Vector3d(0.5, 0, 0));
+  for (RefineMethod method : {RefineMethod::kIcp, RefineMethod::kPointToPlane}) {
+    RefineOptions options;
+    options.method = method;
+    const RefineResult result = RefinePose(observed, model, initial, options);
+    EXPECT_FALSE(result.ok);
+    EXPECT_NE(result.message.find("too few correspondences (0 of 1000 points within 15 mm)"),
+              std::string::npos)
+        << result.message;
+    EXPECT_EQ(result.cam_from_model.ToMatrix(), initial.ToMatrix());
+  }
+}
+
+TEST(RefineTest, EmptyInputsFailWithAMessage) {
+  const PoseModel model(Box(), 1000, 1);
+  const RefineResult result = RefinePose(PointSet(), model, kTruth, RefineOptions());
+  EXPECT_FALSE(result.ok);
+  EXPECT_EQ(result.message, "ICP: no observed points");
+  EXPECT_EQ(result.cam_from_model.ToMatrix(), kTruth.ToMatrix());
+
+  const PoseModel empty(MakeObject("empty", Mesh()), 100, 0);
+  const RefineResult no_model =
+      RefinePose(PartialView(Box(), kTruth, 1000), empty, kTruth, RefineOptions());
+  EXPECT_FALSE(no_model.ok);
+  EXPECT_EQ(no_model.message, "ICP: the model has no points");
+}
+
+TEST(RefineTest, TimeCapStopsAfterOneStep) {
+  const ObjectModel object = Box();
+  const PoseModel model(object, 5000, 1);
+  const PointSet observed = PartialView(object, kTruth, 4000);
+  RefineOptions options;
+  options.max_time_ms = 1e-6;
+  options.convergence_mm = 0;  // would run all 30 iterations otherwise
+  const Pose initial = Perturb(kTruth, 5, 10);
+  const RefineResult result = RefinePose(observed, model, initial, options);
+  EXPECT_TRUE(result.ok);
+  EXPECT_EQ(result.iterations, 1);
+  EXPECT_FALSE(result.converged);
+  EXPECT_NE(result.message.find("time cap"), std::string::npos) << result.message;
+  // One step already helps.
+  EXPECT_LT(TransErrMm(result.cam_from_model, kTruth), TransErrMm(initial, kTruth));
+}
+
+TEST(RefineTest, NoneKeepsTheInitialPoseAndReportsItsFit) {
+  const ObjectModel object = Box();
+  const PoseModel model(object, 5000, 1);
+  const PointSet observed = PartialView(object, kTruth, 4000);
+  RefineOptions options;
+  options.method = RefineMethod::kNone;
+  const RefineResult result = RefinePose(observed, model, kTruth, options);
+  EXPECT_TRUE(result.ok);
+  EXPECT_EQ(result.iterations, 0);
+  EXPECT_EQ(result.cam_from_model.ToMatrix(), kTruth.ToMatrix());
+  EXPECT_EQ(result.correspondences, 1000u);
+  EXPECT_LT(result.rmse_mm, 2.0);
+}
+
+// ---------------------------------------------------------------------------- verification
+
+TEST(VerifyTest, InlierFractionSeparatesRightAndWrongPoses) {
+  const ObjectModel object = Box();
+  const PoseModel model(object, 5000, 1);
+  const PointSet observed = PartialView(object, kTruth, 4000);
+  VerifyOptions options;
+  const Verification truth = VerifyPose(observed, model, kTruth, options);
+  EXPECT_GT(truth.inlier_fraction, 0.99);
+  EXPECT_EQ(truth.points, observed.size());
+  EXPECT_TRUE(truth.accepted);
+  const Pose shifted(kTruth.rotation, kTruth.translation + Eigen::Vector3d(0.05, 0, 0));
+  const Verification wrong = VerifyPose(observed, model, shifted, options);
+  EXPECT_LT(wrong.inlier_fraction, 0.3);
+  EXPECT_TRUE(wrong.accepted);  // 0: record, never reject
+
+  options.min_inlier_fraction = 0.5;
+  EXPECT_FALSE(VerifyPose(observed, model, shifted, options).accepted);
+  EXPECT_TRUE(VerifyPose(observed, model, kTruth, options).accepted);
+
+  options.max_points = 100;
+  EXPECT_EQ(VerifyPose(observed, model, kTruth, options).points, 100u);
+}
+
+TEST(VerifyTest, DisabledOrEmptyRecordsNothing) {
+  const PoseModel model(Box(), 1000, 1);
+  VerifyOptions options;
+  options.enabled = false;
+  const Verification off = VerifyPose(PartialView(Box(), kTruth, 1000), model, kTruth, options);
+  EXPECT_TRUE(std::isnan(off.inlier_fraction));
+  EXPECT_TRUE(off.accepted);
+  options.enabled = true;
+  options.min_inlier_fraction = 0.2;
+  const Verification empty = VerifyPose(PointSet(), model, kTruth, options);
+  EXPECT_TRUE(std::isnan(empty.inlier_fraction));
+  EXPECT_FALSE(empty.accepted);  // nothing explained cannot pass a threshold
+}
+
+// ---------------------------------------------------------------------------- options
+
+template <typename T>
+T Read(const std::string& json) {
+  Document document;
+  document.path = "experiment.json";
+  document.root = nlohmann::json::parse(json);
+  return ReadOptions<T>(document);
+}
+
+template <typename T>
+std::string ErrorOf(const std::string& json) {
+  try {
+    Read<T>(json);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(PoseOptionsTest, DefaultsPassAndConfigIsRead) {
+  EXPECT_NO_THROW(PoseOptions().Check());
+  EXPECT_NO_THROW(VerifyOptions().Check());
+  const PoseOptions options = Read<PoseOptions>(
+      R"({"initial": "centroid", "refine": {"method": "point_to_plane", "max_iterations": 5}})");
+  EXPECT_EQ(options.initial, InitialPoseMethod::kCentroid);
+  EXPECT_EQ(options.refine.method, RefineMethod::kPointToPlane);
+  EXPECT_EQ(options.refine.max_iterations, 5);
+  EXPECT_EQ(options.refine.max_correspondence_mm, 15);
+  EXPECT_EQ(Read<RefineOptions>(R"({"method": "none"})").method, RefineMethod::kNone);
+  EXPECT_EQ(WriteOptions(PoseOptions())["refine"]["method"], "point_to_plane");
+  EXPECT_EQ(WriteOptions(PoseOptions())["initial"], "frame");
+  EXPECT_FALSE(DocumentOptions<PoseOptions>("pose").empty());
+}
+
+TEST(PoseOptionsTest, CheckRejectsBadValues) {
+  auto rejects = [](auto options, const char* key) {
+    try {
+      options.Check();
+    } catch (const OptionError& e) {
+      EXPECT_EQ(e.key(), key);
+      return;
+    }
+    ADD_FAILURE() << key << " accepted";
+  };
+  RefineOptions refine;
+  refine.max_correspondence_mm = 0;
+  rejects(refine, "max_correspondence_mm");
+  refine = RefineOptions();
+  refine.max_iterations = 0;
+  rejects(refine, "max_iterations");
+  refine = RefineOptions();
+  refine.max_time_ms = -1;
+  rejects(refine, "max_time_ms");
+  refine = RefineOptions();
+  refine.max_points = 0;
+  rejects(refine, "max_points");
+  refine = RefineOptions();
+  refine.convergence_mm = -0.1;
+  rejects(refine, "convergence_mm");
+  refine = RefineOptions();
+  refine.min_correspondences = 2;
+  rejects(refine, "min_correspondences");
+  PoseOptions pose;
+  pose.refine.max_iterations = -3;
+  rejects(pose, "refine.max_iterations");
+  pose = PoseOptions();
+  pose.model_points = 0;
+  rejects(pose, "model_points");
+  VerifyOptions verify;
+  verify.inlier_distance_mm = 0;
+  rejects(verify, "inlier_distance_mm");
+  verify = VerifyOptions();
+  verify.min_inlier_fraction = 1.5;
+  rejects(verify, "min_inlier_fraction");
+  verify = VerifyOptions();
+  verify.max_points = -1;
+  rejects(verify, "max_points");
+
+  EXPECT_NE(
+      ErrorOf<PoseOptions>(R"({"refine": {"max_iterations": 0}})").find("refine.max_iterations"),
+      std::string::npos);
+  EXPECT_NE(ErrorOf<PoseOptions>(R"({"initial": "sgurf"})").find("centroid, frame"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf<PoseOptions>(R"({"refine": {"metod": "icp"}})").find("metod"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf<VerifyOptions>(R"({"min_inlier_fraction": 2})").find("min_inlier_fraction"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace evalrun

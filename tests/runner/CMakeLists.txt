@@ -1,0 +1,1 @@
+evalrun_test(runner_test SOURCES run_test.cc DEPS evalrun_report evalrun_runner)
