@@ -24,6 +24,7 @@
 #include "render/renderer.h"
 #include "report/catalog_report.h"
 #include "report/check.h"
+#include "report/compare.h"
 #include "report/manifest.h"
 #include "report/run_report.h"
 #include "report/summary_tables.h"
@@ -101,7 +102,9 @@ int ReportCheck(const nlohmann::json& summary, const nlohmann::json& baseline,
 }
 
 void PrintSummaryTables(const nlohmann::json& summary, const std::string& folder) {
-  std::cout << "# " << summary.value("experiment", "") << "\n\nrecognition rate (top-1)\n\n"
+  const auto name = summary.find("experiment");
+  std::cout << "# " << (name != summary.end() && name->is_string() ? name->get<std::string>() : "")
+            << "\n\nrecognition rate (top-1)\n\n"
             << SummaryTable(summary, TableFormat::kMarkdown, "recognition_rate")
             << "\npose success rate\n\n"
             << SummaryTable(summary, TableFormat::kMarkdown, "pose_success_rate")
@@ -249,14 +252,38 @@ int Render(const RenderArguments& args) {
   return kExitOk;
 }
 
-int Report(const std::string& folder, const std::string& format, const std::string& metric) {
-  const nlohmann::json summary = LoadSummary(folder + "/summary.json");
-  CheckSummaryShape(summary, folder + "/summary.json");
+// A results folder or a summary.json (a committed baseline, say).
+std::string SummaryPath(const std::string& folder_or_file) {
+  return std::filesystem::is_directory(folder_or_file) ? folder_or_file + "/summary.json"
+                                                       : folder_or_file;
+}
+
+int Report(const std::vector<std::string>& runs, bool compare, const std::string& format,
+           const std::string& metric) {
+  if (runs.size() != (compare ? 2u : 1u))
+    throw InputError(compare
+                         ? "report --compare: expected two runs (folders or summary.json files)"
+                         : "report: expected one run (folder or summary.json); two with --compare");
   const TableFormat table_format = ParseTableFormat(format);
-  if (metric == "all")
-    std::cout << SummaryReport(summary, table_format);
-  else
-    std::cout << SummaryTable(summary, table_format, metric);
+  std::vector<nlohmann::json> summaries;
+  for (const std::string& run : runs) {
+    summaries.push_back(LoadSummary(SummaryPath(run)));
+    CheckSummaryShape(summaries.back(), SummaryPath(run));
+  }
+  if (compare) {
+    const std::vector<std::string> metrics =
+        metric == "all" ? std::vector<std::string>{"recognition_rate", "pose_success_rate",
+                                                   "rot_err_deg", "trans_err_mm", "time_ms.feature"}
+                        : std::vector<std::string>{metric};
+    for (const std::string& m : metrics) {
+      if (metrics.size() > 1) std::cout << "\n" << ParseMetric(m).title << "\n\n";
+      std::cout << CompareTable(summaries[0], summaries[1], table_format, m);
+    }
+  } else if (metric == "all") {
+    std::cout << SummaryReport(summaries[0], table_format);
+  } else {
+    std::cout << SummaryTable(summaries[0], table_format, metric);
+  }
   return kExitOk;
 }
 
@@ -433,9 +460,15 @@ int Main(int argc, char** argv) {
                      "take camera, lighting and render settings from a config");
   render->add_option("--set", render_args.overrides, "override a config value: key.path=value");
 
-  std::string report_folder, report_format = "md", report_metric = "recognition_rate";
+  std::vector<std::string> report_runs;
+  std::string report_format = "md", report_metric = "recognition_rate";
+  bool report_compare = false;
   CLI::App* report = app.add_subcommand("report", "print a finished run's paper-style table");
-  report->add_option("folder", report_folder, "results folder (holds summary.json)")->required();
+  report
+      ->add_option("runs", report_runs, "results folder (or its summary.json); two with --compare")
+      ->required();
+  report->add_flag("--compare", report_compare,
+                   "put two runs side by side: the second's values and their change");
   report->add_option("--format", report_format, "md | latex | csv");
   report->add_option("--metric", report_metric,
                      "recognition_rate, pose_success_rate, rot_err_deg[.mean|.median|.rmse], "
@@ -467,7 +500,7 @@ int Main(int argc, char** argv) {
     return Run(run_args, JoinArguments(argc, argv));
   }
   if (render->parsed()) return Render(render_args);
-  if (report->parsed()) return Report(report_folder, report_format, report_metric);
+  if (report->parsed()) return Report(report_runs, report_compare, report_format, report_metric);
   if (merge->parsed()) return Merge(merge_folders, merge_out, merge_quiet);
   if (list_what == "options") {
     PrintOptionDocs();

@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <Eigen/Geometry>
 
 #include "config/document.h"
 #include "config/fields.h"
@@ -38,8 +39,9 @@ std::string KnownIds(const std::vector<std::string>& ids) {
   return fmt::format("{}", fmt::join(ids, ", "));
 }
 
-Mesh Generate(const ObjectEntry& entry, const TessellationOptions& tessellation, Hasher* content) {
-  const double s = entry.scale;
+// The primitive `entry` (an ObjectEntry or ObjectPart) describes, `s` times its size.
+template <typename T>
+Mesh Generate(const T& entry, double s, const TessellationOptions& tessellation, Hasher* content) {
   const double error = tessellation.max_chord_error;
   content->Add("generated").Add(ToString(entry.shape)).Add(s).Add(error);
   for (double v : {entry.extent.x(), entry.extent.y(), entry.extent.z(), entry.radius, entry.height,
@@ -61,8 +63,41 @@ Mesh Generate(const ObjectEntry& entry, const TessellationOptions& tessellation,
     case PrimitiveShape::kNone:
       break;
   }
-  EVALRUN_CHECK(false, "no shape to generate for " + entry.id);
+  EVALRUN_CHECK(false, "no shape to generate");
   return {};
+}
+
+// A compound object: every part generated, coloured (vertex colours: the part's colour, else the
+// object's, else the default), placed, and joined into one mesh.
+Mesh GenerateCompound(const ObjectEntry& entry, const TessellationOptions& tessellation,
+                      Hasher* content) {
+  Mesh mesh;
+  const double s = entry.scale;
+  content->Add("compound").Add(static_cast<uint64_t>(entry.parts.size()));
+  for (const ObjectPart& part : entry.parts) {
+    Mesh piece = Generate(part, s, tessellation, content);
+    const Eigen::Vector3d r = part.rotation_deg * (M_PI / 180.0);
+    const Eigen::Matrix3f rotation = (Eigen::AngleAxisd(r.z(), Eigen::Vector3d::UnitZ()) *
+                                      Eigen::AngleAxisd(r.y(), Eigen::Vector3d::UnitY()) *
+                                      Eigen::AngleAxisd(r.x(), Eigen::Vector3d::UnitX()))
+                                         .toRotationMatrix()
+                                         .cast<float>();
+    const Eigen::Vector3f offset = (s * part.position).cast<float>();
+    const std::vector<int>& color = !part.color.empty() ? part.color : entry.color;
+    Rgb8 rgb = mesh.base_color;
+    if (color.size() == 3) rgb = Rgb8{uint8_t(color[0]), uint8_t(color[1]), uint8_t(color[2])};
+    for (int i = 0; i < 3; ++i) content->Add(part.position[i]).Add(part.rotation_deg[i]);
+    for (int c = 0; c < 3; ++c) content->Add(static_cast<uint64_t>(rgb[c]));
+    const int base = static_cast<int>(mesh.positions.size());
+    for (size_t v = 0; v < piece.positions.size(); ++v) {
+      mesh.positions.push_back(rotation * piece.positions[v] + offset);
+      mesh.normals.push_back(rotation * piece.normals[v]);
+      mesh.colors.push_back(rgb);
+    }
+    for (const Eigen::Vector3i& t : piece.triangles)
+      mesh.triangles.push_back(t + Eigen::Vector3i::Constant(base));
+  }
+  return mesh;
 }
 
 ObjectModel LoadObject(const Document& document, const ManifestOptions& manifest, size_t index,
@@ -78,9 +113,12 @@ ObjectModel LoadObject(const Document& document, const ManifestOptions& manifest
   model.id = entry.id;
   Hasher content;
   content.Add(kMeshHashVersion);
-  if (entry.shape != PrimitiveShape::kNone) {
+  if (!entry.parts.empty()) {
+    model.source = fmt::format("generated:compound({} parts)", entry.parts.size());
+    model.mesh = GenerateCompound(entry, manifest.tessellation, &content);
+  } else if (entry.shape != PrimitiveShape::kNone) {
     model.source = "generated:" + ToString(entry.shape);
-    model.mesh = Generate(entry, manifest.tessellation, &content);
+    model.mesh = Generate(entry, entry.scale, manifest.tessellation, &content);
   } else {
     // Relative to the file that named it (a manifest may extend another one elsewhere).
     const std::string folder = ParentFolder(document.OriginOf(JoinKey(key, "file")));
@@ -105,7 +143,7 @@ ObjectModel LoadObject(const Document& document, const ManifestOptions& manifest
   content.Add(static_cast<uint64_t>(entry.recenter));
   if (entry.recenter) TranslateMesh(-model.mesh.Bounds().center(), &model.mesh);
 
-  if (!entry.color.empty()) {
+  if (!entry.color.empty() && entry.parts.empty()) {
     if (model.mesh.texture || !model.mesh.colors.empty()) {
       fail("color", fmt::format("expected no color for {}: it has its own {}", model.source,
                                 model.mesh.texture ? "texture" : "vertex colours"));

@@ -243,22 +243,27 @@ Symmetry ParseSymmetry(const json& value, double scale) {
            value);
 }
 
-void ObjectEntry::Check() const {
-  CheckNotEmpty("id", id);
-  for (char c : id) {
-    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.')
-      throw OptionError("id", "expected letters, digits, '_', '-' or '.', found \"" + id + "\"");
-  }
-  CheckPositive("scale", scale);
+namespace {
 
-  // Which dimension keys each shape takes; any other dimension given is a mistake.
-  const std::vector<std::pair<const char*, double>> lengths = {{"radius", radius},
-                                                               {"height", height},
-                                                               {"major_radius", major_radius},
-                                                               {"minor_radius", minor_radius},
-                                                               {"edge_radius", edge_radius}};
+void CheckColor(const std::vector<int>& color) {
+  if (color.empty()) return;
+  if (color.size() != 3)
+    throw OptionError("color", fmt::format("expected [r, g, b], found a list of {}", color.size()));
+  for (int c : color)
+    if (c < 0 || c > 255)
+      throw OptionError("color", fmt::format("expected values in 0..255, found {}", c));
+}
+
+// The dimensions of `shape` are positive, the others absent (ObjectEntry and ObjectPart).
+template <typename T>
+void CheckDimensions(const T& s, const std::string& owner) {
+  const std::vector<std::pair<const char*, double>> lengths = {{"radius", s.radius},
+                                                               {"height", s.height},
+                                                               {"major_radius", s.major_radius},
+                                                               {"minor_radius", s.minor_radius},
+                                                               {"edge_radius", s.edge_radius}};
   std::vector<std::string> used;
-  switch (shape) {
+  switch (s.shape) {
     case PrimitiveShape::kNone:
       break;
     case PrimitiveShape::kBox:
@@ -281,15 +286,6 @@ void ObjectEntry::Check() const {
   const auto uses = [&used](const std::string& key) {
     return std::find(used.begin(), used.end(), key) != used.end();
   };
-  if (shape == PrimitiveShape::kNone) {
-    if (file.empty()) throw OptionError("shape", "expected a shape or a file, found neither");
-    if (!HasExtension(file, {".obj", ".ply", ".pcd"}))
-      throw OptionError("file", "expected a .obj, .ply or .pcd file, found \"" + file + "\"");
-  } else if (!file.empty()) {
-    throw OptionError("file", "expected either a shape or a file, found both");
-  }
-  const std::string owner =
-      shape == PrimitiveShape::kNone ? "a model file" : "shape " + ToString(shape);
   for (const auto& [key, value] : lengths) {
     if (uses(key)) {
       CheckPositive(key, value);
@@ -299,28 +295,55 @@ void ObjectEntry::Check() const {
   }
   if (uses("extent")) {
     for (int i = 0; i < 3; ++i)
-      CheckPositive(("extent[" + std::to_string(i) + "]").c_str(), extent[i]);
-  } else if (extent != Eigen::Vector3d::Zero()) {
+      CheckPositive(("extent[" + std::to_string(i) + "]").c_str(), s.extent[i]);
+  } else if (s.extent != Eigen::Vector3d::Zero()) {
     throw OptionError("extent", "expected no extent for " + owner + ", found one");
   }
-  if (shape == PrimitiveShape::kRoundedBox && !(2 * edge_radius < extent.minCoeff())) {
+  if (s.shape == PrimitiveShape::kRoundedBox && !(2 * s.edge_radius < s.extent.minCoeff())) {
     throw OptionError("edge_radius", fmt::format("expected less than half the smallest extent "
                                                  "({}), found {}",
-                                                 extent.minCoeff() / 2, edge_radius));
+                                                 s.extent.minCoeff() / 2, s.edge_radius));
   }
-  if (shape == PrimitiveShape::kTorus && !(minor_radius < major_radius)) {
+  if (s.shape == PrimitiveShape::kTorus && !(s.minor_radius < s.major_radius)) {
     throw OptionError("minor_radius", fmt::format("expected less than major_radius ({}) so the "
                                                   "torus does not cut itself, found {}",
-                                                  major_radius, minor_radius));
+                                                  s.major_radius, s.minor_radius));
   }
-  if (!color.empty()) {
-    if (color.size() != 3)
-      throw OptionError("color",
-                        fmt::format("expected [r, g, b], found a list of {}", color.size()));
-    for (int c : color)
-      if (c < 0 || c > 255)
-        throw OptionError("color", fmt::format("expected values in 0..255, found {}", c));
+}
+
+}  // namespace
+
+void ObjectPart::Check() const {
+  if (shape == PrimitiveShape::kNone)
+    throw OptionError("shape", "expected the part's shape, found none");
+  CheckDimensions(*this, "shape " + ToString(shape));
+  CheckColor(color);
+}
+
+void ObjectEntry::Check() const {
+  CheckNotEmpty("id", id);
+  for (char c : id) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.')
+      throw OptionError("id", "expected letters, digits, '_', '-' or '.', found \"" + id + "\"");
   }
+  CheckPositive("scale", scale);
+
+  if (!parts.empty()) {
+    if (shape != PrimitiveShape::kNone || !file.empty())
+      throw OptionError("parts", "expected parts, or a shape, or a file, found more than one");
+  } else if (shape == PrimitiveShape::kNone) {
+    if (file.empty())
+      throw OptionError("shape", "expected a shape, parts or a file, found none of them");
+    if (!HasExtension(file, {".obj", ".ply", ".pcd"}))
+      throw OptionError("file", "expected a .obj, .ply or .pcd file, found \"" + file + "\"");
+  } else if (!file.empty()) {
+    throw OptionError("file", "expected either a shape or a file, found both");
+  }
+  const std::string owner = !parts.empty()                   ? "a compound of parts"
+                            : shape == PrimitiveShape::kNone ? "a model file"
+                                                             : "shape " + ToString(shape);
+  CheckDimensions(*this, owner);
+  CheckColor(color);
   if (!(splat_radius >= 0 && splat_radius < 1))
     throw OptionError("splat_radius",
                       fmt::format("expected metres in [0, 1), found {}", splat_radius));

@@ -33,8 +33,52 @@ struct TessellationOptions {
   void Check() const { CheckRange("max_chord_error", max_chord_error, 1e-6, 1e-2); }
 };
 
-// One entry of `objects`. Either `shape` with its dimensions or `file`. Lengths (dimensions,
-// symmetry origins) are in the model's units; `scale` converts them, and the file, to metres.
+// The shape and dimension fields of a generated primitive (ObjectPart and ObjectEntry).
+template <class V, class T>
+void VisitPrimitiveFields(V& v, T& s, const char* shape_doc) {
+  v("shape", s.shape, shape_doc,
+    {{"box", PrimitiveShape::kBox},
+     {"rounded_box", PrimitiveShape::kRoundedBox},
+     {"cylinder", PrimitiveShape::kCylinder},
+     {"cone", PrimitiveShape::kCone},
+     {"sphere", PrimitiveShape::kSphere},
+     {"torus", PrimitiveShape::kTorus}});
+  v("extent", s.extent, "box, rounded_box: size along x, y, z");
+  v("radius", s.radius, "cylinder, cone (base), sphere: radius");
+  v("height", s.height, "cylinder, cone: height along z");
+  v("major_radius", s.major_radius, "torus: distance from its axis to the tube centre");
+  v("minor_radius", s.minor_radius, "torus: tube radius");
+  v("edge_radius", s.edge_radius, "rounded_box: radius of the rounded edges and corners");
+}
+
+// One generated part of a compound object: a primitive with its dimensions (as ObjectEntry's),
+// its own colour, and where it sits in the object's frame: rotated by rotation_deg (about x,
+// then y, then z, degrees) about its own centre, then moved to position.
+struct ObjectPart {
+  PrimitiveShape shape = PrimitiveShape::kNone;
+  Eigen::Vector3d extent = Eigen::Vector3d::Zero();
+  double radius = 0;
+  double height = 0;
+  double major_radius = 0;
+  double minor_radius = 0;
+  double edge_radius = 0;
+  std::vector<int> color;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rotation_deg = Eigen::Vector3d::Zero();
+
+  template <class V>
+  void VisitFields(V& v) {
+    VisitPrimitiveFields(v, *this, "the part's primitive");
+    v("color", color, "[r, g, b] 0..255 (default: the object's color)");
+    v("position", position, "the part's centre in the object's frame");
+    v("rotation_deg", rotation_deg, "rotation about x, then y, then z, degrees");
+  }
+  void Check() const;
+};
+
+// One entry of `objects`. Either `shape` with its dimensions, `parts`, or `file`. Lengths
+// (dimensions, symmetry origins) are in the model's units; `scale` converts them, and the file, to
+// metres.
 struct ObjectEntry {
   std::string id;
   std::string file;
@@ -50,24 +94,13 @@ struct ObjectEntry {
   nlohmann::json symmetry = "none";
   bool recenter = false;
   double splat_radius = 0;
+  std::vector<ObjectPart> parts;
 
   template <class V>
   void VisitFields(V& v) {
     v("id", id, "object id: letters, digits, '_', '-', '.'; unique in the manifest");
     v("file", file, "model file (.obj, .ply, .pcd), relative to the manifest");
-    v("shape", shape, "generated primitive instead of a file",
-      {{"box", PrimitiveShape::kBox},
-       {"rounded_box", PrimitiveShape::kRoundedBox},
-       {"cylinder", PrimitiveShape::kCylinder},
-       {"cone", PrimitiveShape::kCone},
-       {"sphere", PrimitiveShape::kSphere},
-       {"torus", PrimitiveShape::kTorus}});
-    v("extent", extent, "box, rounded_box: size along x, y, z");
-    v("radius", radius, "cylinder, cone (base), sphere: radius");
-    v("height", height, "cylinder, cone: height along z");
-    v("major_radius", major_radius, "torus: distance from its axis to the tube centre");
-    v("minor_radius", minor_radius, "torus: tube radius");
-    v("edge_radius", edge_radius, "rounded_box: radius of the rounded edges and corners");
+    VisitPrimitiveFields(v, *this, "generated primitive instead of a file");
     v("scale", scale, "factor from the model's units to metres (0.001 for millimetres)");
     v("color", color,
       "[r, g, b] 0..255: colour of a primitive or of a mesh without texture or vertex colours");
@@ -77,6 +110,9 @@ struct ObjectEntry {
       "{symmetries_continuous, symmetries_discrete}");
     v("recenter", recenter, "move the model so its bounding-box centre is the origin");
     v("splat_radius", splat_radius, "point clouds: splat radius, metres (0: from point spacing)");
+    v("parts", parts,
+      "a compound of generated primitives, each with its own colour and placement (a can "
+      "with a label band, a button on a base, a stool)");
   }
   void Check() const;
 };

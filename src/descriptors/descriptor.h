@@ -55,6 +55,19 @@ class Descriptor {
   virtual Signature Compute(const Observation& observation) const = 0;
   // Options as JSON, for cache keys and manifest.json.
   virtual nlohmann::json options() const = 0;
+
+  // Descriptors with parameters learned from the training set (C3-HLAC's binarisation
+  // thresholds, chosen by Otsu's method over the training colours) say so here; the runner then
+  // calls Fit once with a strided sample of the training observations of every object before
+  // describing any view, and uses the fitted descriptor for training and testing alike. Its
+  // options() must hold what was learned, so that CreateDescriptor(options()) rebuilds it (the
+  // training cache stores them).
+  virtual bool learns_from_training() const { return false; }
+  virtual std::shared_ptr<const Descriptor> Fit(
+      const std::vector<const Observation*>& training) const {
+    (void)training;
+    return nullptr;
+  }
 };
 
 // A per-trial failure: recorded with status and message, never stops a run.
@@ -68,6 +81,9 @@ class DescriptorError : public std::runtime_error {
 // listing the known ones.
 std::unique_ptr<Descriptor> CreateDescriptor(const nlohmann::json& spec,
                                              const std::string& key_path, const Document& document);
+
+// The same from JSON that did not come from a file (a cache's record); errors name "(inline)".
+std::unique_ptr<Descriptor> CreateDescriptor(const nlohmann::json& spec);
 
 // The registered type names, sorted.
 std::vector<std::string> DescriptorNames();

@@ -73,4 +73,19 @@ Eigen::Vector3d Centroid(const PointSet& points) {
   return points.empty() ? sum : Eigen::Vector3d(sum / static_cast<double>(points.size()));
 }
 
+double SafeRsdRadius(double radius) {
+  for (;;) {
+    const float r2 = static_cast<float>(radius * radius);
+    bool exact = false;
+    float x = r2;
+    for (int i = 0; i < 4; ++i) x = std::nextafter(x, 0.0f);
+    for (int i = 0; i < 9 && !exact; ++i, x = std::nextafter(x, 1.0f)) {
+      exact = std::sqrt(static_cast<double>(x)) == radius ||
+              static_cast<double>(std::sqrt(x)) == radius;
+    }
+    if (!exact) return radius;
+    radius = std::nextafter(radius, 0.0);
+  }
+}
+
 }  // namespace evalrun::descriptors_internal

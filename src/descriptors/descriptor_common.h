@@ -35,4 +35,10 @@ std::vector<uint32_t> CanonicalOrder(const PointSet& points);
 // Mean of the points, in double.
 Eigen::Vector3d Centroid(const PointSet& points);
 
+// PCL's RSD bins a neighbour at distance d into floor(subdivisions * d / radius) and writes
+// past its table when d == radius exactly, which can only happen if some float squared
+// distance has a square root equal to the radius. Returns the largest radius <= `radius` for
+// which none does (almost always `radius` itself). Used by GRSD and GRSD2.
+double SafeRsdRadius(double radius);
+
 }  // namespace evalrun::descriptors_internal

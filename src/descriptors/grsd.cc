@@ -17,29 +17,10 @@ namespace {
 
 using descriptors_internal::Fail;
 
-// PCL's computeRSD bins a neighbour at distance d into floor(subdivisions * d / radius) and
-// writes past its table when d == radius exactly, which can only happen if some float squared
-// distance has a square root equal to the radius. Returns the largest radius <= `radius` for
-// which none does (almost always `radius` itself).
-double SafeRsdRadius(double radius) {
-  for (;;) {
-    const float r2 = static_cast<float>(radius * radius);
-    bool exact = false;
-    float x = r2;
-    for (int i = 0; i < 4; ++i) x = std::nextafter(x, 0.0f);
-    for (int i = 0; i < 9 && !exact; ++i, x = std::nextafter(x, 1.0f)) {
-      exact = std::sqrt(static_cast<double>(x)) == radius ||
-              static_cast<double>(std::sqrt(x)) == radius;
-    }
-    if (!exact) return radius;
-    radius = std::nextafter(radius, 0.0);
-  }
-}
-
 class GrsdDescriptor : public Descriptor {
  public:
   explicit GrsdDescriptor(const GrsdOptions& options)
-      : options_(options), rsd_radius_(SafeRsdRadius(options.radius)) {
+      : options_(options), rsd_radius_(descriptors_internal::SafeRsdRadius(options.radius)) {
     descriptors_internal::QuietPclWarnings();
   }
   std::string_view name() const override { return "grsd"; }

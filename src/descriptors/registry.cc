@@ -3,12 +3,16 @@
 #include <vector>
 
 #include "config/fields.h"
+#include "descriptors/c3hlac.h"
 #include "descriptors/cvfh.h"
 #include "descriptors/descriptor.h"
 #include "descriptors/esf.h"
 #include "descriptors/grsd.h"
+#include "descriptors/grsd2.h"
 #include "descriptors/ourcvfh.h"
+#include "descriptors/vcsh.h"
 #include "descriptors/vfh.h"
+#include "descriptors/vosch.h"
 #include "util/error.h"
 
 namespace evalrun {
@@ -51,11 +55,16 @@ Entry MakeEntry(const char* name, std::unique_ptr<Descriptor> (*factory)(const O
 // Sorted by name.
 const std::vector<Entry>& Registry() {
   static const std::vector<Entry> entries = {
+      MakeEntry<C3HlacOptions>("c3hlac", &CreateC3Hlac),
+      MakeEntry<ConvoschOptions>("convosch", &CreateConvosch),
       MakeEntry<CvfhOptions>("cvfh", &CreateCvfh),
       MakeEntry<EsfOptions>("esf", &CreateEsf),
       MakeEntry<GrsdOptions>("grsd", &CreateGrsd),
+      MakeEntry<Grsd2Options>("grsd2", &CreateGrsd2),
       MakeEntry<OurCvfhOptions>("ourcvfh", &CreateOurCvfh),
+      MakeEntry<VcshOptions>("vcsh", &CreateVcsh),
       MakeEntry<VfhOptions>("vfh", &CreateVfh),
+      MakeEntry<VoschOptions>("vosch", &CreateVosch),
   };
   return entries;
 }
@@ -87,6 +96,13 @@ std::unique_ptr<Descriptor> CreateDescriptor(const nlohmann::json& spec,
   const Entry* entry = it->is_string() ? FindEntry(it->get<std::string>()) : nullptr;
   if (entry == nullptr) reader.Fail(type_key, "expected one of " + KnownNames(), *it);
   return entry->create(spec, key_path, document);
+}
+
+std::unique_ptr<Descriptor> CreateDescriptor(const nlohmann::json& spec) {
+  Document inline_document;
+  inline_document.path = "(inline)";
+  inline_document.root = spec;
+  return CreateDescriptor(spec, "descriptor", inline_document);
 }
 
 std::vector<std::string> DescriptorNames() {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "config/fields.h"
+#include "match/classifier.h"
 #include "match/database.h"
 #include "match/distance.h"
 
@@ -104,6 +105,11 @@ class Matcher {
 
 enum class MatcherType { kBruteForce, kKdTree };
 
+// What ranks the objects: nearest-neighbour search (the matcher itself) or a classifier
+// trained on the database (classifier.h). With a classifier the nearest-neighbour search
+// still runs, for the pose: it finds the predicted object's nearest training view.
+enum class ClassifierType { kNearestNeighbour, kLsm, kSvm };
+
 // The "matcher" block of an experiment config.
 struct MatcherOptions {
   MatcherType type = MatcherType::kBruteForce;
@@ -112,9 +118,21 @@ struct MatcherOptions {
   bool early_abandoning = true;
   int trees = 4;
   int checks = 512;
+  ClassifierType classifier = ClassifierType::kNearestNeighbour;
+  LsmOptions lsm;
+  SvmOptions svm;
 
   template <class V>
   void VisitFields(V& v) {
+    v("classifier", classifier,
+      "what ranks the objects: nn (nearest training view), lsm (linear subspace method) or "
+      "svm (C-SVC, RBF kernel); the pose always comes from the predicted object's nearest "
+      "training view",
+      {{"nn", ClassifierType::kNearestNeighbour},
+       {"lsm", ClassifierType::kLsm},
+       {"svm", ClassifierType::kSvm}});
+    v("lsm", lsm, "classifier lsm: its options");
+    v("svm", svm, "classifier svm: its options");
     v("type", type, "nearest-neighbour search: exact brute force or randomised kd-trees",
       {{"brute_force", MatcherType::kBruteForce}, {"kdtree", MatcherType::kKdTree}});
     v("distance", distance,

@@ -291,6 +291,7 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
                       {"failed_views", train.failed_views},
                       {"entries", train.entries},
                       {"seconds", train.seconds},
+                      {"classifier_seconds", train.classifier_seconds},
                       {"from_cache", train.from_cache}};
     }
     summary["rows"].push_back(std::move(row));

@@ -42,6 +42,8 @@ void ViewSetOptions::Check() const {
   CheckInterval("elevation_deg", elevation_deg, -90, 90);
   CheckInterval("roll_deg", roll_deg, -360, 360);
   CheckInterval("distance_range", distance_range, 1e-3, 1e3);
+  CheckRange("surface_points", surface_points, 1, 100000000);
+  CheckRange("surface_noise_mm", surface_noise_mm, 0, 1000);
 }
 
 std::vector<ViewPoint> ViewSetOptions::Generate(Rng& rng) const {
@@ -68,6 +70,11 @@ std::vector<ViewPoint> ViewSetOptions::Generate(Rng& rng) const {
       ranges.distance_min = distance_range[0];
       ranges.distance_max = distance_range[1];
       return RandomViews(count, ranges, rng);
+    }
+    case Sampler::kSurface: {
+      ViewPoint camera;
+      camera.distance = distance;
+      return std::vector<ViewPoint>(static_cast<size_t>(count), camera);
     }
   }
   return {};
@@ -127,6 +134,13 @@ void ReadExperiment(Experiment* experiment) {
       entry.label = spec["label"].get<std::string>();
       spec.erase("label");
     }
+    // Read over a copy of the global matcher: the reader keeps what the block does not name,
+    // nested blocks too, so this is a key-by-key merge with the usual errors and checks.
+    entry.matcher = experiment->options.matcher;
+    if (spec.is_object() && spec.contains("matcher")) {
+      ReadOptions(experiment->document, spec["matcher"], key + ".matcher", &entry.matcher);
+      spec.erase("matcher");
+    }
     entry.descriptor = CreateDescriptor(spec, key, experiment->document);
     if (entry.label.empty()) entry.label = std::string(entry.descriptor->name());
     if (!labels.insert(entry.label).second)
@@ -140,6 +154,15 @@ void ReadExperiment(Experiment* experiment) {
   const std::string& origin = experiment->document.OriginOf("dataset");
   const std::string base = origin == "--set" ? "" : ParentFolder(origin);
   experiment->dataset_path = ResolvePath(base, experiment->options.dataset);
+  // Whole-object observations are not rendered: a perturbation of the image would be ignored
+  // silently (their noise is test.surface_noise_mm).
+  if (experiment->options.test.sampler == ViewSetOptions::Sampler::kSurface &&
+      !experiment->perturb->empty())
+    throw InputError(experiment->document.OriginOf("perturb") +
+                     ": perturb: expected no perturbations with test.sampler \"surface\" "
+                     "(whole-object observations are not rendered; use "
+                     "test.surface_noise_mm), found " +
+                     std::to_string(experiment->perturb->size()));
   // The resolved chain (defaults filled in) replaces the raw list, for manifest.json and hash.
   experiment->options.perturb = experiment->perturb->ToJson();
   experiment->hash = Hasher().Add(WriteOptions(experiment->options).dump()).HexDigest();

@@ -20,9 +20,12 @@
 namespace evalrun {
 
 // A set of camera views per object. Degrees and metres here (configs are written by people);
-// radians inside.
+// radians inside. The sampler "surface" gives whole-object observations instead of rendered
+// views (surface.h): `count` per object, each the full surface sampled with `surface_points`
+// points, seen by a camera at azimuth 0, elevation 0 and `distance`; they skip rendering,
+// perturbation and preprocessing (and output.write_views writes none of them).
 struct ViewSetOptions {
-  enum class Sampler { kGrid, kFibonacci, kRandom };
+  enum class Sampler { kGrid, kFibonacci, kRandom, kSurface };
   Sampler sampler = Sampler::kGrid;
   // grid: the VCSH paper's rings (7 rings 10..70 deg, 2 deg azimuth, 0.8 m = 1,260 views).
   double first_elevation_deg = 10;
@@ -37,26 +40,44 @@ struct ViewSetOptions {
   std::vector<double> elevation_deg{0, 90};
   std::vector<double> roll_deg{0, 0};
   std::vector<double> distance_range{0.8, 0.8};
+  // surface
+  int surface_points = 5000;
+  bool random_rotation = false;
+  double surface_noise_mm = 0;
 
   template <class V>
   void VisitFields(V& v) {
-    v("sampler", sampler, "how views are placed",
-      {{"grid", Sampler::kGrid}, {"fibonacci", Sampler::kFibonacci}, {"random", Sampler::kRandom}});
+    v("sampler", sampler,
+      "how views are placed; surface: whole-object point sets instead of rendered views",
+      {{"grid", Sampler::kGrid},
+       {"fibonacci", Sampler::kFibonacci},
+       {"random", Sampler::kRandom},
+       {"surface", Sampler::kSurface}});
     v("first_elevation_deg", first_elevation_deg, "grid: elevation of the lowest ring, degrees");
     v("elevation_step_deg", elevation_step_deg, "grid: spacing of the rings, degrees");
     v("elevation_count", elevation_count, "grid: number of rings");
     v("azimuth_step_deg", azimuth_step_deg, "grid: azimuth spacing within a ring, degrees");
-    v("distance", distance, "grid and fibonacci: camera distance to the model origin, metres");
-    v("count", count, "fibonacci and random: views per object");
+    v("distance", distance,
+      "grid, fibonacci and surface: camera distance to the model origin, metres");
+    v("count", count, "fibonacci, random and surface: views (observations) per object");
     v("min_elevation_deg", min_elevation_deg, "fibonacci: drop directions below this, degrees");
     v("azimuth_deg", azimuth_deg, "random: [min, max] azimuth, degrees");
     v("elevation_deg", elevation_deg, "random: [min, max] elevation, degrees");
     v("roll_deg", roll_deg, "random: [min, max] in-plane roll, degrees");
     v("distance_range", distance_range, "random: [min, max] camera distance, metres");
+    v("surface_points", surface_points,
+      "surface: points sampled (by area) on the whole object's surface per observation");
+    v("random_rotation", random_rotation,
+      "surface: turn each observation by a random rotation about the object's centre (seeded "
+      "per view; the ground-truth pose includes it)");
+    v("surface_noise_mm", surface_noise_mm,
+      "surface: standard deviation of Gaussian noise on every coordinate, millimetres");
   }
   void Check() const;
 
-  // The views for one object; random views draw from `rng`.
+  // The views for one object; random views draw from `rng`. Surface: `count` copies of the
+  // camera at azimuth 0, elevation 0, `distance` (the rotation and the points come from
+  // MakeSurfaceView, per view).
   std::vector<ViewPoint> Generate(Rng& rng) const;
 };
 
@@ -108,7 +129,8 @@ struct ExperimentOptions {
   nlohmann::json perturb = nlohmann::json::array();
   PreprocessOptions preprocess;
   // An ordered list of {"type": "esf", options...} (src/descriptors/), each optionally with a
-  // "label" naming its table row (default: the type); created by LoadExperiment.
+  // "label" naming its table row (default: the type) and a "matcher" block merged over the
+  // global one; created by LoadExperiment.
   nlohmann::json descriptors = nlohmann::json::array();
   MatcherOptions matcher;
   PoseOptions pose;
@@ -135,9 +157,12 @@ struct ExperimentOptions {
     v("preprocess", preprocess, "from a view to the object's points with normals");
     v("descriptors", descriptors,
       "descriptor pipelines to compare, in row order: [{\"type\": \"esf\"}, {\"type\": "
-      "\"grsd\", \"label\": \"grsd-2cm\", \"radius\": 0.02}, ...] (types and options: "
-      "descriptors.* below)");
-    v("matcher", matcher, "nearest-neighbour search of the training database");
+      "\"grsd\", \"label\": \"grsd-2cm\", \"radius\": 0.02}, ...]; an entry's \"matcher\" "
+      "block overrides the global matcher for that row (types and options: descriptors.* "
+      "below)");
+    v("matcher", matcher,
+      "nearest-neighbour search or classifier over the training database (per row: a "
+      "descriptor entry's \"matcher\")");
     v("pose", pose, "pose estimation from the matched training view");
     v("verify", verify, "pose verification by inlier fraction");
     v("metrics", metrics, "success thresholds and statistics");
@@ -152,10 +177,13 @@ struct ExperimentOptions {
 };
 
 // A descriptor of the experiment, created from its config entry.
+// An entry's optional "matcher" block is merged over the experiment's: its keys replace the
+// global ones (nested blocks key by key), so one config can compare classifiers per row.
 struct DescriptorEntry {
   std::string label;  // table row name: the entry's "label", else its type
   std::shared_ptr<const Descriptor> descriptor;
-  nlohmann::json options;  // resolved, for the training-cache key
+  nlohmann::json options;  // resolved, for the training-cache key (without label and matcher)
+  MatcherOptions matcher;  // the experiment's matcher with the entry's override applied
 };
 
 // A loaded experiment: its options with paths resolved, and the document it came from.

@@ -26,6 +26,9 @@ struct TrialRow {
   std::string predicted_object;
   int rank = 0;  // of the true object among the ranked predictions (0: not among them)
   bool correct = false;
+  // Nearest neighbour: the distance of the best match (lower is better). With a classifier
+  // (matcher.classifier lsm or svm): the classifier's score of the predicted object (higher is
+  // better: LSM's |P^T z| / |z| in [0, 1], SVM's votes plus a tie-breaker below 0.5).
   double match_distance = kNaN;
   // Pose errors of the predicted pose against the truth, measured in the true object's frame
   // (NaN without a pose); lower is better.
@@ -33,6 +36,9 @@ struct TrialRow {
   bool pose_ok = false;
   double inlier_fraction = kNaN;  // verification score
   int icp_iterations = 0;
+  // Whole-object observations (sampler surface): t_render_ms is the time to sample the
+  // surface and t_preprocess_ms 0. With a classifier t_match_ms is its ranking and t_pose_ms
+  // includes the nearest-neighbour search for the predicted object's nearest training view.
   double t_render_ms = 0, t_preprocess_ms = 0, t_feature_ms = 0, t_match_ms = 0, t_pose_ms = 0;
   // "ok"; "failed" (no prediction: empty view, descriptor error); "rejected" (verification
   // withdrew the prediction); "refine_failed" (ICP failed; the initial pose is scored).
@@ -53,6 +59,9 @@ struct TrainInfo {
   size_t failed_views = 0;  // training views the descriptor could not describe
   size_t entries = 0;       // database rows (OUR-CVFH: several per view)
   double seconds = 0;       // render + preprocess + describe, wall time; from the cache's record
+  // Training the row's classifier (matcher.classifier lsm/svm) on the database, wall time; 0
+  // for nearest neighbour. Not cached: classifiers are trained on every run.
+  double classifier_seconds = 0;
   bool from_cache = false;
   std::string cache_file;
 };

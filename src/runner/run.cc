@@ -1,5 +1,6 @@
 #include "runner/run.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -9,10 +10,12 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <utility>
 
 #include <fmt/format.h>
 
 #include "config/fields.h"
+#include "match/classifier.h"
 #include "match/matcher.h"
 #include "metrics/model_distance.h"
 #include "metrics/score.h"
@@ -22,6 +25,7 @@
 #include "preprocess/view_io.h"
 #include "render/renderer.h"
 #include "runner/progress.h"
+#include "runner/surface.h"
 #include "runner/training.h"
 #include "util/error.h"
 #include "util/hash.h"
@@ -50,7 +54,57 @@ struct ConditionState {
   std::vector<nlohmann::json> values;
   std::vector<std::shared_ptr<const TrainedDescriptor>> trained;  // per descriptor
   std::vector<std::shared_ptr<const Matcher>> matchers;           // per descriptor
+  // Per descriptor; null where the entry's matcher.classifier is nn.
+  std::vector<std::shared_ptr<const Classifier>> classifiers;
 };
+
+// A trained classifier and what training it took.
+struct TrainedClassifier {
+  std::shared_ptr<const Classifier> classifier;
+  double seconds = 0;
+};
+
+// Trains the classifier `options` ask for on `database`; null for nearest neighbour.
+std::shared_ptr<const Classifier> TrainClassifier(const MatcherOptions& options,
+                                                  const Database& database) {
+  switch (options.classifier) {
+    case ClassifierType::kNearestNeighbour:
+      return nullptr;
+    case ClassifierType::kLsm:
+      return TrainLsm(database, options.lsm);
+    case ClassifierType::kSvm:
+      return TrainSvm(database, options.svm);
+  }
+  return nullptr;
+}
+
+// Objects ranked by the classifier, best first (higher score; ties to the lower object id).
+// A signature of several histograms (OUR-CVFH's SGURFs) ranks each and keeps every object's
+// best score: the same "best over the query's histograms" rule as the matcher's distances.
+std::vector<std::pair<int32_t, float>> RankObjects(const Classifier& classifier,
+                                                   const std::vector<std::vector<float>>& query) {
+  std::map<int32_t, float> best;
+  for (const std::vector<float>& histogram : query) {
+    for (const auto& [object, score] : classifier.Rank(Bins(histogram))) {
+      auto [it, inserted] = best.emplace(object, score);
+      if (!inserted && score > it->second) it->second = score;
+    }
+  }
+  std::vector<std::pair<int32_t, float>> ranked(best.begin(), best.end());
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const auto& a, const auto& b) { return a.second > b.second; });
+  return ranked;
+}
+
+// The matcher options a nearest-neighbour matcher depends on: rows that differ only in their
+// classifier share one matcher.
+nlohmann::json NearestNeighbourKey(MatcherOptions options) {
+  const MatcherOptions defaults;
+  options.classifier = defaults.classifier;
+  options.lsm = defaults.lsm;
+  options.svm = defaults.svm;
+  return WriteOptions(options);
+}
 
 // The journal: a header line naming the run, then one line per finished test case. Lines are
 // appended and flushed one at a time, so a kill loses at most the line being written, which
@@ -149,6 +203,15 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
   const ExperimentOptions& options = condition.experiment.options;
   const ObjectModel& object = catalog.objects[test.object];
   std::vector<TrialRow> rows;
+  // Rows that share a trained descriptor (one descriptor, several classifiers) share its
+  // signature: computed once, each row reporting the time it took.
+  struct Computed {
+    const TrainedDescriptor* trained;
+    Signature signature;
+    double ms;
+    std::string error;  // the DescriptorError's message, when it failed
+  };
+  std::vector<Computed> computed;
   for (size_t d = 0; d < condition.experiment.descriptors.size(); ++d) {
     const DescriptorEntry& entry = condition.experiment.descriptors[d];
     TrialRow row = base;
@@ -163,25 +226,67 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
       continue;
     }
     try {
-      Timer timer;
-      const Signature signature = entry.descriptor->Compute(observation);
-      row.t_feature_ms = timer.ElapsedMs();
+      const TrainedDescriptor* trained_descriptor = condition.trained[d].get();
+      auto known = std::find_if(computed.begin(), computed.end(),
+                                [&](const Computed& c) { return c.trained == trained_descriptor; });
+      if (known == computed.end()) {
+        Computed fresh{trained_descriptor, {}, 0, {}};
+        Timer timer;
+        try {
+          fresh.signature = trained_descriptor->descriptor->Compute(observation);
+        } catch (const DescriptorError& e) {
+          fresh.error = e.what();
+        }
+        fresh.ms = timer.ElapsedMs();
+        computed.push_back(std::move(fresh));
+        known = computed.end() - 1;
+      }
+      row.t_feature_ms = known->ms;
+      if (!known->error.empty()) throw DescriptorError(known->error);
+      const Signature& signature = known->signature;
       if (signature.empty()) throw DescriptorError("the descriptor returned no histogram");
+      Timer timer;
 
       timer.Restart();
       const Matcher& matcher = *condition.matchers[d];
-      const size_t k = static_cast<size_t>(std::max(options.matcher.k, options.metrics.top_k));
-      const std::vector<Match> matches =
-          matcher.Search(signature.histograms, k, MatchGroup::kObject);
-      row.t_match_ms = timer.ElapsedMs();
-      if (matches.empty()) throw DescriptorError("the matcher found no match");
+      const size_t k = static_cast<size_t>(std::max(entry.matcher.k, options.metrics.top_k));
       std::vector<std::string> ranked;
-      for (const Match& match : matches)
-        ranked.push_back(catalog.objects[matcher.database().label(match.entry).object].id);
-      const Match& best = matches.front();
+      Match best;
+      double pose_search_ms = 0;
+      if (const Classifier* classifier = condition.classifiers[d].get()) {
+        const std::vector<std::pair<int32_t, float>> scores =
+            RankObjects(*classifier, signature.histograms);
+        row.t_match_ms = timer.ElapsedMs();
+        if (scores.empty()) throw DescriptorError("the classifier ranked no object");
+        for (size_t i = 0; i < scores.size() && i < k; ++i)
+          ranked.push_back(catalog.objects[static_cast<size_t>(scores[i].first)].id);
+        row.match_distance = scores.front().second;
+        // The pose needs a training view of the predicted object: its nearest one. A search
+        // for the best view of every object (k = all objects) finds it; that costs about a
+        // full scan of the database (little pruning), which t_pose_ms includes.
+        timer.Restart();
+        const std::vector<Match> views = matcher.Search(
+            signature.histograms, static_cast<size_t>(matcher.database().object_count()),
+            MatchGroup::kObject);
+        const auto it = std::find_if(views.begin(), views.end(), [&](const Match& match) {
+          return matcher.database().label(match.entry).object == scores.front().first;
+        });
+        if (it == views.end())
+          throw DescriptorError("no training view of the predicted object for the pose");
+        best = *it;
+        pose_search_ms = timer.ElapsedMs();
+      } else {
+        const std::vector<Match> matches =
+            matcher.Search(signature.histograms, k, MatchGroup::kObject);
+        row.t_match_ms = timer.ElapsedMs();
+        if (matches.empty()) throw DescriptorError("the matcher found no match");
+        for (const Match& match : matches)
+          ranked.push_back(catalog.objects[matcher.database().label(match.entry).object].id);
+        best = matches.front();
+        row.match_distance = best.distance;
+      }
       const EntryLabel& label = matcher.database().label(best.entry);
       row.predicted_object = ranked.front();
-      row.match_distance = best.distance;
 
       timer.Restart();
       const TrainedDescriptor& trained = *condition.trained[d];
@@ -203,7 +308,7 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
       const Verification verification =
           VerifyPose(observation.points, predicted_model, refined.cam_from_model, options.verify);
       row.inlier_fraction = verification.inlier_fraction;
-      row.t_pose_ms = timer.ElapsedMs();
+      row.t_pose_ms = pose_search_ms + timer.ElapsedMs();
       if (!verification.accepted) {
         row.status = "rejected";
         row.message = fmt::format("inlier fraction {:.3f} below verify.min_inlier_fraction {}",
@@ -309,6 +414,7 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
   result.train.resize(conditions.size() * descriptor_count);
   std::map<std::string, std::shared_ptr<const TrainedDescriptor>> trained_by_key;
   std::map<std::string, std::shared_ptr<const Matcher>> matcher_by_key;
+  std::map<std::string, TrainedClassifier> classifier_by_key;
   TrainSettings train_settings;
   train_settings.threads = settings.threads;
   train_settings.cache_folder = settings.cache_folder;
@@ -340,16 +446,28 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
       auto trained = trained_by_key.at(keys[d]);
       condition.trained.push_back(trained);
       result.train[c * descriptor_count + d] = trained->info;
-      const std::string matcher_key =
-          keys[d] + WriteOptions(condition.experiment.options.matcher).dump();
+      const MatcherOptions& matcher_options = entries[d].matcher;
+      const std::string matcher_key = keys[d] + NearestNeighbourKey(matcher_options).dump();
       auto& matcher = matcher_by_key[matcher_key];
       if (matcher == nullptr) {
-        matcher = CreateMatcher(condition.experiment.options.matcher, trained->database,
-                                entries[d].descriptor->default_distance(),
-                                DeriveSeed(options.seed, {"matcher", entries[d].label}),
-                                settings.threads);
+        matcher = CreateMatcher(
+            matcher_options, trained->database, entries[d].descriptor->default_distance(),
+            DeriveSeed(options.seed, {"matcher", entries[d].label}), settings.threads);
       }
       condition.matchers.push_back(matcher);
+      // Once per trained database and classifier options, like the matcher.
+      auto [found, inserted] =
+          classifier_by_key.try_emplace(keys[d] + WriteOptions(matcher_options).dump());
+      TrainedClassifier& classifier = found->second;
+      if (inserted && matcher_options.classifier != ClassifierType::kNearestNeighbour) {
+        Timer timer;
+        classifier.classifier = TrainClassifier(matcher_options, *trained->database);
+        classifier.seconds = timer.ElapsedSeconds();
+        Log(LogLevel::kInfo, "{}: {} trained on {} entries in {:.3f} s", entries[d].label,
+            classifier.classifier->name(), trained->database->size(), classifier.seconds);
+      }
+      condition.classifiers.push_back(classifier.classifier);
+      result.train[c * descriptor_count + d].classifier_seconds = classifier.seconds;
     }
   }
 
@@ -378,7 +496,8 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
   Progress progress("testing", mine.size(), settings.progress, mine.size() - to_run.size());
   std::atomic<size_t> next{0};
   ParallelFor(static_cast<size_t>(result.threads), result.threads, [&](size_t, int) {
-    std::unique_ptr<Renderer> renderer = CreateOsmesaRenderer(options.camera, options.render);
+    // Created on the first rendered view: whole-object observations need none.
+    std::unique_ptr<Renderer> renderer;
     RenderedView clean, perturbed;
     Cloud cloud;
     for (size_t n = next.fetch_add(1); n < to_run.size(); n = next.fetch_add(1)) {
@@ -398,6 +517,30 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
       base.view_elevation_deg = test.view_point.elevation * kRadToDeg;
       base.view_roll_deg = test.view_point.roll * kRadToDeg;
       base.view_distance_m = test.view_point.distance;
+
+      if (condition_options.test.sampler == ViewSetOptions::Sampler::kSurface) {
+        // Not rendered, perturbed (refused at load) or preprocessed: the sample is the input.
+        Timer timer;
+        SurfaceView surface = MakeSurfaceView(object, condition_options.test,
+                                              condition_options.seed, "test", test.view);
+        base.t_render_ms = timer.ElapsedMs();
+        base.view_azimuth_deg = surface.view_point.azimuth * kRadToDeg;
+        base.view_elevation_deg = surface.view_point.elevation * kRadToDeg;
+        base.view_roll_deg = surface.view_point.roll * kRadToDeg;
+        base.view_distance_m = surface.view_point.distance;
+        Observation observation;
+        observation.points = std::move(surface.points);
+        observation.id = fmt::format("{}/test/{}", object.id, test.view);
+        base.points = observation.points.size();
+        std::vector<TrialRow> rows =
+            RunDescriptors(condition, catalog, pose_models, metric_models, test, observation,
+                           surface.cam_from_model, base);
+        if (journal) journal->Record(base.trial, rows);
+        case_rows[index] = std::move(rows);
+        progress.Advance();
+        continue;
+      }
+      if (renderer == nullptr) renderer = CreateOsmesaRenderer(options.camera, options.render);
 
       // Perturbation seeds name the object and view but not the condition: every condition of
       // a sweep draws the same random numbers (common random numbers), so the difference

@@ -11,6 +11,7 @@
 #include "preprocess/pipeline.h"
 #include "render/renderer.h"
 #include "runner/progress.h"
+#include "runner/surface.h"
 #include "util/build_info.h"
 #include "util/error.h"
 #include "util/hash.h"
@@ -23,7 +24,7 @@ namespace evalrun {
 namespace {
 
 // Bump when what a cache file holds, or how training computes it, changes.
-constexpr int kTrainingFormat = 1;
+constexpr int kTrainingFormat = 2;  // 2: fitted descriptor options in the metadata
 
 nlohmann::json PoseToJson(const Pose& pose) { return pose.ToRowMajor(); }
 
@@ -51,7 +52,11 @@ std::string MetadataOf(const TrainedDescriptor& trained) {
   }
   std::vector<size_t> counts;
   for (const auto& object_views : trained.views) counts.push_back(object_views.size());
+  nlohmann::json fitted;  // null unless Fit learned something
+  if (trained.descriptor != nullptr && trained.descriptor->learns_from_training())
+    fitted = trained.descriptor->options();
   return nlohmann::json{{"key", trained.key},
+                        {"fitted_options", fitted},
                         {"train_views", trained.info.views},
                         {"failed_views", trained.info.failed_views},
                         {"seconds", trained.info.seconds},
@@ -61,7 +66,8 @@ std::string MetadataOf(const TrainedDescriptor& trained) {
 }
 
 // Reads a cache file back; nullopt (and a warning) when it is unusable, so it is rebuilt.
-std::optional<TrainedDescriptor> LoadCached(const std::string& path, const std::string& key) {
+std::optional<TrainedDescriptor> LoadCached(const std::string& path, const std::string& key,
+                                            const std::shared_ptr<const Descriptor>& configured) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return std::nullopt;
   try {
@@ -87,6 +93,9 @@ std::optional<TrainedDescriptor> LoadCached(const std::string& path, const std::
         for (const auto& valid : j.at(3)) view.frame_valid.push_back(valid.get<int>() != 0);
       }
     }
+    const nlohmann::json& fitted = meta.at("fitted_options");
+    trained.descriptor =
+        fitted.is_null() ? configured : std::shared_ptr<const Descriptor>(CreateDescriptor(fitted));
     trained.info.views = meta.at("train_views").get<size_t>();
     trained.info.failed_views = meta.at("failed_views").get<size_t>();
     trained.info.seconds = meta.at("seconds").get<double>();
@@ -114,6 +123,83 @@ struct ViewResult {
   TrainingView view;
 };
 
+// One training view as the descriptors see it: rendered (into *view, which must outlive the
+// observation; the renderer is created on first use) and preprocessed, or, with the sampler
+// surface, the whole-object sample, which skips both. Sets *cam_from_model to the view's pose.
+Observation TrainingObservation(const ExperimentOptions& options, const ObjectModel& object,
+                                const ViewJob& job, std::unique_ptr<Renderer>* renderer,
+                                RenderedView* view, Cloud* cloud, Pose* cam_from_model) {
+  Observation observation;
+  observation.id = fmt::format("{}/train/{}", object.id, job.view);
+  if (options.train.sampler == ViewSetOptions::Sampler::kSurface) {
+    SurfaceView surface =
+        MakeSurfaceView(object, options.train, options.seed, "train", static_cast<int>(job.view));
+    *cam_from_model = surface.cam_from_model;
+    observation.points = std::move(surface.points);
+    return observation;
+  }
+  if (*renderer == nullptr) *renderer = CreateOsmesaRenderer(options.camera, options.render);
+  *cam_from_model = CamFromModelForView(job.view_point);
+  (*renderer)->Render(object, *cam_from_model, options.lighting, view);
+  view->object_id = object.id;
+  BackProject(*view, cloud);
+  observation.points = Preprocess(*cloud, view->mask, view->intrinsics, options.preprocess);
+  observation.view = view;
+  return observation;
+}
+
+// At most this many training views feed Descriptor::Fit: enough for colour statistics, and
+// they are held in memory together.
+constexpr size_t kMaxFitViews = 500;
+
+// Replaces each to-train descriptor that learns from training by what it learned from a strided
+// sample of the training views (object points only; the images are not kept).
+void FitDescriptors(const ExperimentOptions& options, const Catalog& catalog,
+                    const std::vector<ViewJob>& jobs, int threads,
+                    const std::vector<size_t>& to_train, std::vector<TrainedDescriptor>* trained) {
+  std::vector<size_t> learners;
+  for (size_t d : to_train)
+    if ((*trained)[d].descriptor->learns_from_training()) learners.push_back(d);
+  if (learners.empty()) return;
+  const size_t stride = (jobs.size() + kMaxFitViews - 1) / kMaxFitViews;
+  std::vector<size_t> sample;
+  for (size_t j = 0; j < jobs.size(); j += stride) sample.push_back(j);
+  std::vector<Observation> observations(sample.size());
+  std::atomic<size_t> next{0};
+  ParallelFor(static_cast<size_t>(threads), threads, [&](size_t, int) {
+    std::unique_ptr<Renderer> renderer;
+    RenderedView view;
+    Cloud cloud;
+    Pose cam_from_model;
+    for (size_t n = next.fetch_add(1); n < sample.size(); n = next.fetch_add(1)) {
+      const ViewJob& job = jobs[sample[n]];
+      observations[n] = TrainingObservation(options, catalog.objects[job.object], job, &renderer,
+                                            &view, &cloud, &cam_from_model);
+      observations[n].view = nullptr;  // the images are not kept
+    }
+  });
+  std::vector<const Observation*> pointers;
+  for (const Observation& observation : observations)
+    if (!observation.points.empty()) pointers.push_back(&observation);
+  for (size_t d : learners) {
+    std::shared_ptr<const Descriptor> fitted = (*trained)[d].descriptor->Fit(pointers);
+    EVALRUN_CHECK(fitted != nullptr, "a descriptor that learns from training fitted nothing");
+    Log(LogLevel::kInfo, "{}: fitted to {} training views: {}", fitted->name(), pointers.size(),
+        fitted->options().dump());
+    (*trained)[d].descriptor = std::move(fitted);
+  }
+}
+
+// The training views' options as the cache key sees them: the surface options only matter
+// to the sampler surface, and leaving them out elsewhere keeps the caches trained before they
+// existed.
+std::string TrainViewsKey(const ViewSetOptions& train) {
+  nlohmann::json j = WriteOptions(train);
+  if (train.sampler != ViewSetOptions::Sampler::kSurface)
+    for (const char* key : {"surface_points", "random_rotation", "surface_noise_mm"}) j.erase(key);
+  return j.dump();
+}
+
 }  // namespace
 
 std::string TrainingKey(const Experiment& experiment, const Catalog& catalog,
@@ -126,10 +212,12 @@ std::string TrainingKey(const Experiment& experiment, const Catalog& catalog,
   hasher.Add(WriteOptions(options.camera).dump())
       .Add(WriteOptions(options.render).dump())
       .Add(WriteOptions(options.lighting).dump())
-      .Add(WriteOptions(options.train).dump())
+      .Add(TrainViewsKey(options.train))
       .Add(WriteOptions(options.preprocess).dump());
-  // Only random training views depend on the seed; grids do not, and a new seed keeps the cache.
-  if (options.train.sampler == ViewSetOptions::Sampler::kRandom)
+  // Only random and surface training views depend on the seed; grids do not, and a new seed
+  // keeps the cache.
+  if (options.train.sampler == ViewSetOptions::Sampler::kRandom ||
+      options.train.sampler == ViewSetOptions::Sampler::kSurface)
     hasher.Add(std::to_string(options.seed));
   hasher.Add(std::string(descriptor.descriptor->name())).Add(descriptor.options.dump());
   return hasher.HexDigest();
@@ -148,13 +236,14 @@ std::vector<TrainedDescriptor> TrainDescriptors(
                                  : fmt::format("{}/{}-{}.db", settings.cache_folder,
                                                descriptors[d]->descriptor->name(), key);
     std::optional<TrainedDescriptor> cached;
-    if (!path.empty()) cached = LoadCached(path, key);
+    if (!path.empty()) cached = LoadCached(path, key, descriptors[d]->descriptor);
     if (cached) {
       Log(LogLevel::kInfo, "{}: training database from the cache ({} entries, {})",
           descriptors[d]->label, cached->info.entries, path);
       trained[d] = std::move(*cached);
     } else {
       trained[d].key = key;
+      trained[d].descriptor = descriptors[d]->descriptor;
       trained[d].info.cache_file = path;
       to_train.push_back(d);
     }
@@ -174,28 +263,24 @@ std::vector<TrainedDescriptor> TrainDescriptors(
   Log(LogLevel::kInfo, "training {} on {} views of {} objects", names, jobs.size(),
       catalog.objects.size());
 
+  const int threads = ResolveThreadCount(settings.threads);
+  FitDescriptors(options, catalog, jobs, threads, to_train, &trained);
+
   // results[job][i]: to_train[i]'s result on jobs[job].
   std::vector<std::vector<ViewResult>> results(jobs.size(),
                                                std::vector<ViewResult>(to_train.size()));
-  const int threads = ResolveThreadCount(settings.threads);
   std::atomic<size_t> next{0};
   Progress progress("training", jobs.size(), settings.progress);
   Timer wall;
   ParallelFor(static_cast<size_t>(threads), threads, [&](size_t, int) {
-    std::unique_ptr<Renderer> renderer = CreateOsmesaRenderer(options.camera, options.render);
+    std::unique_ptr<Renderer> renderer;
     RenderedView view;
     Cloud cloud;
     for (size_t j = next.fetch_add(1); j < jobs.size(); j = next.fetch_add(1)) {
       const ViewJob& job = jobs[j];
-      const ObjectModel& object = catalog.objects[job.object];
-      const Pose cam_from_model = CamFromModelForView(job.view_point);
-      renderer->Render(object, cam_from_model, options.lighting, &view);
-      view.object_id = object.id;
-      BackProject(view, &cloud);
-      Observation observation;
-      observation.points = Preprocess(cloud, view.mask, view.intrinsics, options.preprocess);
-      observation.view = &view;
-      observation.id = fmt::format("{}/train/{}", object.id, job.view);
+      Pose cam_from_model;
+      const Observation observation = TrainingObservation(
+          options, catalog.objects[job.object], job, &renderer, &view, &cloud, &cam_from_model);
       Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
       for (const auto& p : observation.points.xyz) centroid += p;
       if (!observation.points.empty()) centroid /= static_cast<float>(observation.points.size());
@@ -205,7 +290,7 @@ std::vector<TrainedDescriptor> TrainDescriptors(
         result.view.centroid_cam = centroid;
         if (observation.points.empty()) continue;
         try {
-          result.signature = descriptors[to_train[i]]->descriptor->Compute(observation);
+          result.signature = trained[to_train[i]].descriptor->Compute(observation);
         } catch (const DescriptorError&) {
           continue;  // counted as a failed training view
         }
@@ -222,7 +307,7 @@ std::vector<TrainedDescriptor> TrainDescriptors(
 
   for (size_t i = 0; i < to_train.size(); ++i) {
     TrainedDescriptor& t = trained[to_train[i]];
-    const Descriptor& descriptor = *descriptors[to_train[i]]->descriptor;
+    const Descriptor& descriptor = *t.descriptor;
     auto database = std::make_shared<Database>(descriptor.dimension());
     t.views.resize(catalog.objects.size());
     for (size_t o = 0; o < catalog.objects.size(); ++o) t.views[o].resize(views_per_object[o]);

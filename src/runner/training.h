@@ -16,6 +16,10 @@ namespace evalrun {
 // per view, what pose estimation needs of it. Read-only once built.
 struct TrainedDescriptor {
   std::string key;  // the cache key: a hash of everything that produced it
+  // What describes training and test views: the configured descriptor, or what Fit learned
+  // from the training views (Descriptor::learns_from_training).
+  std::shared_ptr<const Descriptor> descriptor;
+  bool fitted = false;  // descriptor is what Fit learned (its options go into the cache)
   std::shared_ptr<const Database> database;
   // [object][view] in catalog and training-view order; views the descriptor could not
   // describe keep a default TrainingView and have no database entries.

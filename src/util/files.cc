@@ -1,14 +1,20 @@
 #include "util/files.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
+#include <fmt/format.h>
+
+#include "util/build_info.h"
 #include "util/error.h"
 
 namespace evalrun {
@@ -16,23 +22,38 @@ namespace fs = std::filesystem;
 
 void WriteFileAtomic(const std::string& path, std::string_view content) {
   static std::atomic<unsigned> counter{0};
+  // Unique across hosts and PID namespaces too: Slurm tasks on a shared filesystem may write the
+  // same training-cache file at once, and two containers' processes are often both PID 1.
+  static const uint64_t token = [] {
+    std::random_device device;
+    return (uint64_t{device()} << 32) ^ device();
+  }();
   const fs::path target(path);
   std::error_code ec;
   if (target.has_parent_path()) {
     fs::create_directories(target.parent_path(), ec);
     if (ec) throw InputError(path + ": cannot create folder: " + ec.message());
   }
-  const std::string temporary =
-      path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter.fetch_add(1));
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path + ": cannot write: " + std::strerror(errno));
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
+  const std::string temporary = fmt::format("{}.tmp.{}.{}.{:016x}.{}", path, HostName(), ::getpid(),
+                                            token, counter.fetch_add(1));
+  // O_EXCL: a name collision is an error, never a silent clobber of another writer's file.
+  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) throw InputError(path + ": cannot write: " + std::strerror(errno));
+  size_t written = 0;
+  while (written < content.size()) {
+    const ssize_t n = ::write(fd, content.data() + written, content.size() - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string reason = std::strerror(errno);
+      ::close(fd);
       std::remove(temporary.c_str());
-      throw InputError(path + ": write failed (disk full?)");
+      throw InputError(path + ": write failed (disk full?): " + reason);
     }
+    written += static_cast<size_t>(n);
+  }
+  if (::close(fd) != 0) {
+    std::remove(temporary.c_str());
+    throw InputError(path + ": write failed: " + std::strerror(errno));
   }
   fs::rename(temporary, target, ec);
   if (ec) {

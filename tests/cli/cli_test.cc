@@ -87,7 +87,7 @@ TEST_F(CliTest, UnknownKeyWrongTypeAndRangeNameTheKey) {
                      "c.json: camera.fx: expected a positive number, found -1");
   ExpectOneLineError(
       Run(SmallConfig("d.json") + " --set test.sampler=spiral"),
-      "--set: test.sampler: expected one of grid, fibonacci, random, found \"spiral\"");
+      "--set: test.sampler: expected one of grid, fibonacci, random, surface, found \"spiral\"");
 }
 
 TEST_F(CliTest, UnknownObjectAndMissingDatasetAreExitTwo) {

@@ -158,7 +158,16 @@ TEST_F(ManifestTest, ManifestMistakesNameTheKey) {
   };
   expect(R"({"id": "a", "shape": "pyramid", "radius": 1})",
          {"m.json", "objects[0].shape", "expected one of box, rounded_box", "\"pyramid\""});
-  expect(R"({"id": "a"})", {"objects[0].shape", "expected a shape or a file, found neither"});
+  expect(R"({"id": "a"})", {"objects[0].shape", "expected a shape, parts or a file"});
+  expect(R"({"id": "a", "parts": [{"radius": 0.05}]})",
+         {"objects[0].parts[0].shape", "expected the part's shape"});
+  expect(R"({"id": "a", "parts": [{"shape": "sphere", "radius": 0.05, "height": 1}]})",
+         {"objects[0].parts[0].height", "no height for shape sphere"});
+  expect(R"({"id": "a", "shape": "sphere", "radius": 0.05,
+             "parts": [{"shape": "sphere", "radius": 0.05}]})",
+         {"objects[0].parts", "found more than one"});
+  expect(R"({"id": "a", "parts": [{"shape": "sphere", "radius": 0.05, "color": [1, 2]}]})",
+         {"objects[0].parts[0].color", "[r, g, b]"});
   expect(R"({"id": "a", "shape": "sphere", "radius": 1, "file": "x.obj"})",
          {"objects[0].file", "found both"});
   expect(R"({"id": "a", "shape": "sphere", "radius": 0.05, "colour": [1, 2, 3]})",
@@ -184,6 +193,73 @@ TEST_F(ManifestTest, ManifestMistakesNameTheKey) {
       {"objects[1].id", "unique", "objects[0]"});
   expect(R"({"id": "a", "file": "model.stl"})", {"objects[0].file", ".obj, .ply or .pcd"});
   expect("", {"objects", "at least one object"});
+}
+
+// A compound: each part placed (rotated about its centre, then moved) and coloured by vertex.
+TEST_F(ManifestTest, PartsArePlacedColouredAndJoined) {
+  const std::string path = Manifest(
+      R"({"id": "button", "color": [255, 255, 0], "parts": [
+           {"shape": "box", "extent": [0.1, 0.1, 0.04], "position": [0, 0, 0.02]},
+           {"shape": "cylinder", "radius": 0.02, "height": 0.1, "position": [0.2, 0, 0.05],
+            "rotation_deg": [90, 0, 0], "color": [255, 0, 0]}]})");
+  const Catalog catalog = LoadCatalog(path);
+  const ObjectModel& object = catalog.Find("button");
+  const Mesh& mesh = object.mesh;
+  ASSERT_EQ(mesh.colors.size(), mesh.positions.size());
+  const Eigen::AlignedBox3f bounds = mesh.Bounds();
+  // Box from z 0 to 0.04, x ±0.05; the cylinder lies along y after the turn about x: y ±0.05,
+  // z 0.03..0.07, x 0.18..0.22.
+  EXPECT_NEAR(bounds.min().x(), -0.05, 1e-5);
+  EXPECT_NEAR(bounds.max().x(), 0.22, 1e-4);
+  EXPECT_NEAR(bounds.min().z(), 0.0, 1e-5);
+  EXPECT_NEAR(bounds.max().z(), 0.07, 1e-4);
+  EXPECT_NEAR(bounds.max().y(), 0.05, 1e-4);
+  size_t red = 0, yellow = 0;
+  for (size_t i = 0; i < mesh.positions.size(); ++i) {
+    const Rgb8& c = mesh.colors[i];
+    if (c == Rgb8{255, 0, 0}) {
+      ++red;
+      EXPECT_GT(mesh.positions[i].x(), 0.17f);
+    } else if (c == Rgb8{255, 255, 0}) {
+      ++yellow;
+      EXPECT_LT(mesh.positions[i].x(), 0.06f);
+    } else {
+      ADD_FAILURE() << "vertex colour " << int(c[0]) << "," << int(c[1]) << "," << int(c[2]);
+    }
+  }
+  EXPECT_GT(red, 0u);
+  EXPECT_GT(yellow, 0u);
+  // The cylinder's normals turned with it: along y on its caps (at y = ±0.05), radial in the
+  // xz-plane on its side.
+  for (size_t i = 0; i < mesh.positions.size(); ++i) {
+    if (mesh.colors[i] != Rgb8{255, 0, 0}) continue;
+    const Eigen::Vector3f& n = mesh.normals[i];
+    if (std::abs(n.y()) > 0.999f) {
+      EXPECT_NEAR(std::abs(mesh.positions[i].y()), 0.05f, 1e-5f);
+    } else {
+      EXPECT_NEAR(n.y(), 0.0f, 1e-5f);
+    }
+  }
+
+  // The content hash follows a part's placement and colour.
+  const std::string moved =
+      folder_.Write("moved.json", R"({"name": "t", "objects": [{"id": "button", "parts": [
+           {"shape": "box", "extent": [0.1, 0.1, 0.04], "position": [0, 0, 0.021]}]}]})");
+  const std::string same =
+      folder_.Write("same.json", R"({"name": "t", "objects": [{"id": "button", "parts": [
+           {"shape": "box", "extent": [0.1, 0.1, 0.04], "position": [0, 0, 0.02]}]}]})");
+  EXPECT_NE(LoadCatalog(moved).objects[0].content_hash, LoadCatalog(same).objects[0].content_hash);
+}
+
+TEST(FurnitureTest, SixLargeObjectsAtRealScale) {
+  const Catalog catalog = LoadCatalog(std::string(EVALRUN_SOURCE_DIR) + "/datasets/furniture.json");
+  ASSERT_EQ(catalog.objects.size(), 6u);
+  for (const ObjectModel& object : catalog.objects) {
+    const Eigen::Vector3f size = object.mesh.Bounds().sizes();
+    EXPECT_GT(size.maxCoeff(), 0.5f) << object.id;  // large: at least half a metre
+    EXPECT_LT(size.maxCoeff(), 2.5f) << object.id;
+    EXPECT_LT(object.mesh.Bounds().center().norm(), 1e-4f) << object.id;  // recentred
+  }
 }
 
 TEST_F(ManifestTest, SymmetryForms) {

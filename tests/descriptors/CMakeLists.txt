@@ -21,3 +21,16 @@ evalrun_benchmark(descriptors_bench
        pcl_kdtree pcl_common)
 # The benchmark times PCL's ESFEstimation and GRSDEstimation for reference.
 target_include_directories(descriptors_bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+
+# VOSCH family; the test compares GRSD2 with PCL's GRSDEstimation, the benchmark times LSM/SVM.
+evalrun_test(vosch_test SOURCES vosch_test.cc
+  DEPS evalrun_descriptors evalrun_descriptors_test_clouds evalrun_config evalrun_util
+       pcl_features pcl_search pcl_kdtree pcl_common)
+target_include_directories(vosch_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+evalrun_benchmark(vosch_bench SOURCES vosch_bench.cc
+  DEPS evalrun_descriptors evalrun_descriptors_test_clouds evalrun_match evalrun_util)
+
+evalrun_test(vcsh_test SOURCES vcsh_test.cc
+  DEPS evalrun_descriptors evalrun_descriptors_test_clouds evalrun_config evalrun_util)
+evalrun_benchmark(vcsh_bench SOURCES vcsh_bench.cc
+  DEPS evalrun_descriptors evalrun_descriptors_test_clouds evalrun_util)

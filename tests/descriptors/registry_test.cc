@@ -26,19 +26,23 @@ std::string ErrorOf(const nlohmann::json& spec, const std::string& key_path) {
 }
 
 TEST(Registry, NamesAreSorted) {
-  EXPECT_EQ(DescriptorNames(), (std::vector<std::string>{"cvfh", "esf", "grsd", "ourcvfh", "vfh"}));
+  EXPECT_EQ(DescriptorNames(),
+            (std::vector<std::string>{"c3hlac", "convosch", "cvfh", "esf", "grsd", "grsd2",
+                                      "ourcvfh", "vcsh", "vfh", "vosch"}));
 }
 
 TEST(Registry, UnknownTypeListsTheKnownOnes) {
   EXPECT_EQ(ErrorOf({{"type", "x"}}, "descriptors[1]"),
-            "exp.json: descriptors[1].type: expected one of cvfh, esf, grsd, ourcvfh, vfh, "
+            "exp.json: descriptors[1].type: expected one of c3hlac, convosch, cvfh, esf, grsd, "
+            "grsd2, ourcvfh, vcsh, vfh, vosch, "
             "found \"x\"");
   EXPECT_EQ(ErrorOf({{"type", 3}}, "descriptors[0]"),
-            "exp.json: descriptors[0].type: expected one of cvfh, esf, grsd, ourcvfh, vfh, "
+            "exp.json: descriptors[0].type: expected one of c3hlac, convosch, cvfh, esf, grsd, "
+            "grsd2, ourcvfh, vcsh, vfh, vosch, "
             "found 3");
   EXPECT_EQ(ErrorOf({{"radius", 0.1}}, "descriptors[2]"),
-            "exp.json: descriptors[2].type: missing; expected one of cvfh, esf, grsd, ourcvfh, "
-            "vfh");
+            "exp.json: descriptors[2].type: missing; expected one of c3hlac, convosch, cvfh, esf, "
+            "grsd, grsd2, ourcvfh, vcsh, vfh, vosch");
   EXPECT_EQ(ErrorOf("esf", "descriptors[3]"),
             "exp.json: descriptors[3]: expected an object, found \"esf\"");
 }

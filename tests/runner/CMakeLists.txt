@@ -1,1 +1,1 @@
-evalrun_test(runner_test SOURCES run_test.cc DEPS evalrun_report evalrun_runner)
+evalrun_test(runner_test SOURCES run_test.cc surface_test.cc DEPS evalrun_report evalrun_runner)

@@ -1,0 +1,110 @@
+#include "report/compare.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "report/table.h"
+
+namespace evalrun {
+namespace {
+
+// Appends what `extra` has and `items` lacks, keeping the order of both.
+template <typename T, typename Equal>
+void AppendMissing(const std::vector<T>& extra, Equal equal, std::vector<T>* items) {
+  for (const T& item : extra) {
+    if (std::none_of(items->begin(), items->end(), [&](const T& x) { return equal(x, item); }))
+      items->push_back(item);
+  }
+}
+
+std::string LatexEscape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '_' || c == '%' || c == '&' || c == '#' || c == '$') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+std::string ExperimentName(const nlohmann::json& summary) {
+  const auto it = summary.find("experiment");
+  return it != summary.end() && it->is_string() ? it->get<std::string>() : std::string();
+}
+
+}  // namespace
+
+std::string CompareTable(const nlohmann::json& before, const nlohmann::json& after,
+                         TableFormat format, const std::string& metric, double highlight) {
+  const MetricInfo info = ParseMetric(metric);
+  std::vector<std::string> descriptors = SummaryDescriptors(before);
+  AppendMissing(
+      SummaryDescriptors(after), [](const std::string& a, const std::string& b) { return a == b; },
+      &descriptors);
+  std::vector<SummaryColumn> columns = SummaryColumns(before);
+  AppendMissing(
+      SummaryColumns(after),
+      [](const SummaryColumn& a, const SummaryColumn& b) { return a.condition == b.condition; },
+      &columns);
+  const double scale = info.is_rate ? 100.0 : 1.0;
+  auto value = [&](const nlohmann::json& summary, const std::string& descriptor,
+                   const SummaryColumn& column) {
+    const nlohmann::json* row = FindRow(summary, descriptor, column.condition);
+    return row == nullptr ? std::nan("") : MetricValue(*row, info) * scale;
+  };
+
+  Table table;
+  if (format == TableFormat::kCsv) {
+    table.header = {"descriptor", "condition", "before", "after", "delta"};
+    for (const std::string& descriptor : descriptors) {
+      for (const SummaryColumn& column : columns) {
+        const double a = value(before, descriptor, column) / scale;
+        const double b = value(after, descriptor, column) / scale;
+        auto cell = [](double v) { return std::isnan(v) ? std::string() : fmt::format("{}", v); };
+        table.AddRow({descriptor, column.label, cell(a), cell(b), cell(b - a)});
+      }
+    }
+    return ToCsv(table);
+  }
+  const bool latex = format == TableFormat::kLatex;
+  const std::string dash = latex ? "--" : "\u2013";
+  table.header = {"descriptor"};
+  for (const SummaryColumn& column : columns) table.header.push_back(column.label);
+  table.right_align.assign(table.header.size(), true);
+  table.right_align[0] = false;
+  for (const std::string& descriptor : descriptors) {
+    std::vector<std::string> cells{latex ? LatexEscape(descriptor) : descriptor};
+    for (const SummaryColumn& column : columns) {
+      const double a = value(before, descriptor, column);
+      const double b = value(after, descriptor, column);
+      if (std::isnan(a) || std::isnan(b)) {
+        cells.push_back(dash);
+        continue;
+      }
+      const double delta = b - a;
+      std::string cell = fmt::format("{:.{}f} ({:+.{}f})", b, info.decimals, delta, info.decimals);
+      if (std::abs(delta) > highlight) cell = latex ? "\\textbf{" + cell + "}" : "**" + cell + "**";
+      cells.push_back(cell);
+    }
+    table.AddRow(std::move(cells));
+  }
+  if (!latex) return ToMarkdown(table);
+  std::string out =
+      fmt::format("% {} vs {}: {} (after, change)\n\\begin{{tabular}}{{l{}}}\n\\toprule\n",
+                  LatexEscape(ExperimentName(before)), LatexEscape(ExperimentName(after)),
+                  info.title, std::string(columns.size(), 'r'));
+  auto line = [&out](const std::vector<std::string>& cells) {
+    for (size_t i = 0; i < cells.size(); ++i) out += (i ? " & " : "") + cells[i];
+    out += " \\\\\n";
+  };
+  std::vector<std::string> header{"descriptor"};
+  for (const SummaryColumn& column : columns) header.push_back(LatexEscape(column.label));
+  line(header);
+  out += "\\midrule\n";
+  for (const auto& row : table.rows) line(row);
+  out += "\\bottomrule\n\\end{tabular}\n";
+  return out;
+}
+
+}  // namespace evalrun
