@@ -5,9 +5,9 @@
 
 #include <Eigen/Core>
 
+#include "geometry/point_index.h"
 #include "geometry/pose.h"
 #include "geometry/symmetry.h"
-#include "geometry/point_index.h"
 
 namespace evalrun {
 

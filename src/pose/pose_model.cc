@@ -6,58 +6,26 @@
 #include <utility>
 
 #include "dataset/point_normals.h"
+#include "dataset/surface_sampling.h"
 #include "util/error.h"
 #include "util/random.h"
 
 namespace evalrun {
 namespace {
 
-// A uniform double in [0, 1) from the top 53 bits: unlike std::uniform_real_distribution this
-// is the same on every standard library.
-double Uniform01(Rng* rng) { return static_cast<double>((*rng)() >> 11) * 0x1.0p-53; }
-
-// Returns the total area.
+// Area-uniform points and normals (dataset/surface_sampling.h); returns the total area.
 double SampleTriangles(const Mesh& mesh, size_t count, Rng* rng,
                        std::vector<Eigen::Vector3f>* points,
                        std::vector<Eigen::Vector3f>* normals) {
-  const auto& p = mesh.positions;
-  std::vector<double> cumulative;  // running total of triangle areas
-  cumulative.reserve(mesh.triangles.size());
-  double total = 0;
-  for (const auto& t : mesh.triangles) {
-    const Eigen::Vector3d a = p[t[0]].cast<double>(), b = p[t[1]].cast<double>(),
-                          c = p[t[2]].cast<double>();
-    total += 0.5 * (b - a).cross(c - a).norm();
-    cumulative.push_back(total);
+  std::vector<SurfaceSample> samples;
+  const double area = SampleSurface(mesh, count, rng, &samples);
+  points->reserve(samples.size());
+  normals->reserve(samples.size());
+  for (const SurfaceSample& sample : samples) {
+    points->push_back(sample.point);
+    normals->push_back(sample.normal);
   }
-  if (!(total > 0)) return 0;
-  const bool smooth = mesh.normals.size() == p.size();
-  points->reserve(count);
-  normals->reserve(count);
-  for (size_t i = 0; i < count; ++i) {
-    const double pick = Uniform01(rng) * total;
-    const size_t k = std::min<size_t>(
-        std::upper_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin(),
-        cumulative.size() - 1);
-    const Eigen::Vector3i& t = mesh.triangles[k];
-    // Uniform on the triangle: sqrt of the first draw (Osada et al. 2002).
-    const double r1 = std::sqrt(Uniform01(rng)), r2 = Uniform01(rng);
-    const double wa = 1 - r1, wb = r1 * (1 - r2), wc = r1 * r2;
-    const Eigen::Vector3d a = p[t[0]].cast<double>(), b = p[t[1]].cast<double>(),
-                          c = p[t[2]].cast<double>();
-    points->push_back((wa * a + wb * b + wc * c).cast<float>());
-    const Eigen::Vector3d face = (b - a).cross(c - a).normalized();  // outward: CCW winding
-    Eigen::Vector3d n = face;
-    if (smooth) {
-      // Interpolated vertex normals follow curved surfaces the triangles only approximate.
-      const Eigen::Vector3d s = wa * mesh.normals[t[0]].cast<double>() +
-                                wb * mesh.normals[t[1]].cast<double>() +
-                                wc * mesh.normals[t[2]].cast<double>();
-      if (s.norm() > 1e-6) n = s.normalized();
-    }
-    normals->push_back(n.cast<float>());
-  }
-  return total;
+  return area;
 }
 
 void SubsamplePointCloud(const Mesh& mesh, size_t count, std::vector<Eigen::Vector3f>* points,

@@ -8,17 +8,15 @@
 #include <Eigen/Geometry>
 
 #include "dataset/point_normals.h"
+#include "dataset/surface_sampling.h"
 #include "util/error.h"
 #include "util/random.h"
 
 namespace evalrun {
 namespace {
 
-// A uniform double in [0, 1) from the top 53 bits: unlike std::uniform_real_distribution it is
-// the same on every standard library (as in PoseModel).
-double Uniform01(Rng* rng) { return static_cast<double>((*rng)() >> 11) * 0x1.0p-53; }
-
-// Standard normal draws by Box-Muller from Uniform01, for the same reason. Both values of a
+// Standard normal draws by Box-Muller from Uniform01 (dataset/surface_sampling.h): the same on
+// every standard library, unlike std::normal_distribution. Both values of a
 // pair are used.
 class Gaussian {
  public:
@@ -58,46 +56,22 @@ uint8_t MixChannel(double a, double b, double c, double wa, double wb, double wc
   return static_cast<uint8_t>(std::clamp(std::lround(wa * a + wb * b + wc * c), 0L, 255L));
 }
 
-// Area-uniform samples of a triangle mesh, model frame.
+// Area-uniform samples of a triangle mesh with their colours, model frame.
 void SampleMesh(const Mesh& mesh, size_t count, Rng* rng, PointSet* out) {
+  std::vector<SurfaceSample> samples;
+  SampleSurface(mesh, count, rng, &samples);
   const auto& p = mesh.positions;
-  std::vector<double> cumulative;  // running total of triangle areas
-  cumulative.reserve(mesh.triangles.size());
-  double total = 0;
-  for (const auto& t : mesh.triangles) {
-    const Eigen::Vector3d a = p[t[0]].cast<double>(), b = p[t[1]].cast<double>(),
-                          c = p[t[2]].cast<double>();
-    total += 0.5 * (b - a).cross(c - a).norm();
-    cumulative.push_back(total);
-  }
-  if (!(total > 0)) return;
-  const bool smooth = mesh.normals.size() == p.size();
   const bool textured = mesh.texture != nullptr && mesh.uvs.size() == p.size() &&
                         mesh.texture->width > 0 && mesh.texture->height > 0;
   const bool coloured = !textured && mesh.colors.size() == p.size();
-  out->xyz.reserve(count);
-  out->normals.reserve(count);
-  out->rgb.reserve(count);
-  for (size_t i = 0; i < count; ++i) {
-    const double pick = Uniform01(rng) * total;
-    const size_t k = std::min<size_t>(
-        std::upper_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin(),
-        cumulative.size() - 1);
-    const Eigen::Vector3i& t = mesh.triangles[k];
-    // Uniform on the triangle: sqrt of the first draw (Osada et al. 2002).
-    const double r1 = std::sqrt(Uniform01(rng)), r2 = Uniform01(rng);
-    const double wa = 1 - r1, wb = r1 * (1 - r2), wc = r1 * r2;
-    const Eigen::Vector3d a = p[t[0]].cast<double>(), b = p[t[1]].cast<double>(),
-                          c = p[t[2]].cast<double>();
-    out->xyz.push_back((wa * a + wb * b + wc * c).cast<float>());
-    Eigen::Vector3d n = (b - a).cross(c - a).normalized();  // outward: CCW winding
-    if (smooth) {
-      const Eigen::Vector3d s = wa * mesh.normals[t[0]].cast<double>() +
-                                wb * mesh.normals[t[1]].cast<double>() +
-                                wc * mesh.normals[t[2]].cast<double>();
-      if (s.norm() > 1e-6) n = s.normalized();
-    }
-    out->normals.push_back(n.cast<float>());
+  out->xyz.reserve(samples.size());
+  out->normals.reserve(samples.size());
+  out->rgb.reserve(samples.size());
+  for (const SurfaceSample& sample : samples) {
+    const Eigen::Vector3i& t = mesh.triangles[sample.triangle];
+    const double wa = sample.wa, wb = sample.wb, wc = sample.wc;
+    out->xyz.push_back(sample.point);
+    out->normals.push_back(sample.normal);
     if (textured) {
       const Eigen::Vector2d uv = wa * mesh.uvs[t[0]].cast<double>() +
                                  wb * mesh.uvs[t[1]].cast<double>() +

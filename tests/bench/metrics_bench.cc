@@ -10,10 +10,10 @@
 #include <random>
 #include <vector>
 
-#include "metrics/model_distance.h"
 #include "geometry/point_index.h"
-#include "metrics/score.h"
 #include "geometry/test_shapes.h"
+#include "metrics/model_distance.h"
+#include "metrics/score.h"
 
 namespace evalrun {
 namespace {

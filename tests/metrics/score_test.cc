@@ -6,8 +6,8 @@
 
 #include "config/document.h"
 #include "config/fields.h"
-#include "metrics/aggregate.h"
 #include "geometry/test_shapes.h"
+#include "metrics/aggregate.h"
 #include "util/error.h"
 
 namespace evalrun {
