@@ -24,7 +24,7 @@ namespace evalrun {
 namespace {
 
 // Bump when what a cache file holds, or how training computes it, changes.
-constexpr int kTrainingFormat = 2;  // 2: fitted descriptor options in the metadata
+constexpr int kTrainingFormat = 3;  // 3: fitted descriptor options in the metadata
 
 nlohmann::json PoseToJson(const Pose& pose) { return pose.ToRowMajor(); }
 
@@ -53,8 +53,7 @@ std::string MetadataOf(const TrainedDescriptor& trained) {
   std::vector<size_t> counts;
   for (const auto& object_views : trained.views) counts.push_back(object_views.size());
   nlohmann::json fitted;  // null unless Fit learned something
-  if (trained.descriptor != nullptr && trained.descriptor->learns_from_training())
-    fitted = trained.descriptor->options();
+  if (trained.fitted) fitted = trained.descriptor->options();
   return nlohmann::json{{"key", trained.key},
                         {"fitted_options", fitted},
                         {"train_views", trained.info.views},
@@ -94,6 +93,7 @@ std::optional<TrainedDescriptor> LoadCached(const std::string& path, const std::
       }
     }
     const nlohmann::json& fitted = meta.at("fitted_options");
+    trained.fitted = !fitted.is_null();
     trained.descriptor =
         fitted.is_null() ? configured : std::shared_ptr<const Descriptor>(CreateDescriptor(fitted));
     trained.info.views = meta.at("train_views").get<size_t>();
@@ -187,6 +187,7 @@ void FitDescriptors(const ExperimentOptions& options, const Catalog& catalog,
     Log(LogLevel::kInfo, "{}: fitted to {} training views: {}", fitted->name(), pointers.size(),
         fitted->options().dump());
     (*trained)[d].descriptor = std::move(fitted);
+    (*trained)[d].fitted = true;
   }
 }
 
