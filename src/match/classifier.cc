@@ -1,5 +1,6 @@
 #include "match/classifier.h"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -41,5 +42,23 @@ std::vector<float> BinScaling::Apply(Bins histogram) const {
   Apply(histogram, out.data());
   return out;
 }
+
+namespace classifier_internal {
+
+void ScaledCopy(const BinScaling& scaling, bool scale, Bins histogram, float* out) {
+  if (scale) {
+    scaling.Apply(histogram, out);
+  } else {
+    std::copy(histogram.data, histogram.data + histogram.size, out);
+  }
+}
+
+void SortBestFirst(std::vector<std::pair<int32_t, float>>* ranked) {
+  std::sort(ranked->begin(), ranked->end(), [](const auto& a, const auto& b) {
+    return a.second != b.second ? a.second > b.second : a.first < b.first;
+  });
+}
+
+}  // namespace classifier_internal
 
 }  // namespace evalrun

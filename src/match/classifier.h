@@ -46,6 +46,13 @@ struct BinScaling {
   std::vector<float> Apply(Bins histogram) const;
 };
 
+namespace classifier_internal {
+// `histogram` into `out`, through `scaling` when `scale` (LSM and SVM share the choice).
+void ScaledCopy(const BinScaling& scaling, bool scale, Bins histogram, float* out);
+// Best score first, ties to the lower object id: every classifier's ranking order.
+void SortBestFirst(std::vector<std::pair<int32_t, float>>* ranked);
+}  // namespace classifier_internal
+
 // Linear subspace method. PCA over all training vectors to `pca_dims` dimensions (0, or at
 // least the histogram's dimension: uncompressed, as the paper leaves GRSD2); then per object
 // the top `object_dims` eigenvectors P_i of its training vectors' autocorrelation in the PCA

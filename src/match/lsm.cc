@@ -103,19 +103,13 @@ class LsmClassifier : public Classifier {
       const float score = norm > 0 ? (subspaces_[k].transpose() * z).norm() / norm : 0.0f;
       ranked.emplace_back(objects_[k], score);
     }
-    std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
-      return a.second != b.second ? a.second > b.second : a.first < b.first;
-    });
+    classifier_internal::SortBestFirst(&ranked);
     return ranked;
   }
 
  private:
   void Scaled(Bins histogram, float* out) const {
-    if (scale_) {
-      scaling_.Apply(histogram, out);
-    } else {
-      std::copy(histogram.data, histogram.data + histogram.size, out);
-    }
+    classifier_internal::ScaledCopy(scaling_, scale_, histogram, out);
   }
 
   size_t dimension_;

@@ -127,19 +127,13 @@ class SvmClassifier : public Classifier {
       const double tie_breaker = 0.45 * std::tanh(margins[c] / static_cast<double>(count - 1));
       ranked.emplace_back(classes_[c], static_cast<float>(votes[c] + tie_breaker));
     }
-    std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
-      return a.second != b.second ? a.second > b.second : a.first < b.first;
-    });
+    classifier_internal::SortBestFirst(&ranked);
     return ranked;
   }
 
  private:
   void Scaled(Bins histogram, float* out) const {
-    if (scale_) {
-      scaling_.Apply(histogram, out);
-    } else {
-      std::copy(histogram.data, histogram.data + histogram.size, out);
-    }
+    classifier_internal::ScaledCopy(scaling_, scale_, histogram, out);
   }
 
   size_t dimension_;
