@@ -259,7 +259,7 @@ std::string SummaryPath(const std::string& folder_or_file) {
 }
 
 int Report(const std::vector<std::string>& runs, bool compare, const std::string& format,
-           const std::string& metric) {
+           const std::string& metric, bool by_object) {
   if (runs.size() != (compare ? 2u : 1u))
     throw InputError(compare
                          ? "report --compare: expected two runs (folders or summary.json files)"
@@ -269,6 +269,15 @@ int Report(const std::vector<std::string>& runs, bool compare, const std::string
   for (const std::string& run : runs) {
     summaries.push_back(LoadSummary(SummaryPath(run)));
     CheckSummaryShape(summaries.back(), SummaryPath(run));
+    if (by_object) {
+      // Per object needs the trials: regroup them with the object as the last axis.
+      if (!std::filesystem::is_directory(run))
+        throw InputError(run +
+                         ": --by-object: expected a results folder (with trials.csv), "
+                         "found a file");
+      const SummaryPlan plan = PlanFromSummary(summaries.back(), SummaryPath(run));
+      summaries.back() = MakeSummaryByObject(plan, ReadTrialsCsv(run + "/trials.csv", plan.sweep));
+    }
   }
   if (compare) {
     const std::vector<std::string> metrics =
@@ -387,6 +396,10 @@ void PrintOptionDocs() {
                "{\"type\": T, \"label\": row name, ...options}):\n\n";
   for (const std::string& type : DescriptorNames())
     PrintFieldDocs(DescriptorOptionDocs(type, "descriptors." + type));
+  std::cout << "\nPipelines without a descriptor (entries of `descriptors` too; the search "
+               "options are pose.scaling_series):\n\n";
+  PrintFieldDocs(DocumentOptions<ScalingSeriesPipelineOptions>(std::string("descriptors.") +
+                                                               kScalingSeriesType));
   std::cout << "\nDataset manifest keys (datasets/*.json|yaml; see datasets/README.md):\n\n";
   PrintFieldDocs(DocumentOptions<ManifestOptions>());
 }
@@ -470,9 +483,15 @@ int Main(int argc, char** argv) {
   report->add_flag("--compare", report_compare,
                    "put two runs side by side: the second's values and their change");
   report->add_option("--format", report_format, "md | latex | csv");
-  report->add_option("--metric", report_metric,
-                     "recognition_rate, pose_success_rate, rot_err_deg[.mean|.median|.rmse], "
-                     "trans_err_mm[...], add_mm[...], time_ms.feature|match|pose|render, or all");
+  bool report_by_object = false;
+  report->add_flag("--by-object", report_by_object,
+                   "one column per object (after the sweep's): regrouped from trials.csv");
+  report->add_option(
+      "--metric", report_metric,
+      "recognition_rate, pose_success_rate, rot_err_deg[.mean|.median|.rmse], "
+      "trans_err_mm[...], yaw_err_deg[...], yaw_within_30_rate, yaw_mirror_rate, loc_rate, "
+      "localisation.winnr|winsz|int, add_mm[...], time_ms.feature|match|pose|render, "
+      "or all");
 
   std::vector<std::string> merge_folders;
   std::string merge_out;
@@ -500,7 +519,8 @@ int Main(int argc, char** argv) {
     return Run(run_args, JoinArguments(argc, argv));
   }
   if (render->parsed()) return Render(render_args);
-  if (report->parsed()) return Report(report_runs, report_compare, report_format, report_metric);
+  if (report->parsed())
+    return Report(report_runs, report_compare, report_format, report_metric, report_by_object);
   if (merge->parsed()) return Merge(merge_folders, merge_out, merge_quiet);
   if (list_what == "options") {
     PrintOptionDocs();

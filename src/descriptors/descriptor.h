@@ -22,6 +22,10 @@ struct Observation {
   PointSet points;                     // camera frame, metres; normals set
   const RenderedView* view = nullptr;  // rgb, depth, mask, intrinsics; null for cloud-only input
   std::string id;                      // "object/view", for error messages
+  // Set on training views only: the object they show. Descriptors that learn per-object
+  // parameters (CCH's palettes) describe a training view of object o differently from a
+  // test view, whose object is what they must find.
+  std::string training_object;
 };
 
 // What a descriptor computes for one observation. Global descriptors give one histogram;

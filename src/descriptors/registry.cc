@@ -4,6 +4,7 @@
 
 #include "config/fields.h"
 #include "descriptors/c3hlac.h"
+#include "descriptors/cch.h"
 #include "descriptors/cvfh.h"
 #include "descriptors/descriptor.h"
 #include "descriptors/esf.h"
@@ -13,6 +14,7 @@
 #include "descriptors/vcsh.h"
 #include "descriptors/vfh.h"
 #include "descriptors/vosch.h"
+#include "descriptors/xy_histogram.h"
 #include "util/error.h"
 
 namespace evalrun {
@@ -56,6 +58,7 @@ Entry MakeEntry(const char* name, std::unique_ptr<Descriptor> (*factory)(const O
 const std::vector<Entry>& Registry() {
   static const std::vector<Entry> entries = {
       MakeEntry<C3HlacOptions>("c3hlac", &CreateC3Hlac),
+      MakeEntry<CchOptions>("cch", &CreateCch),
       MakeEntry<ConvoschOptions>("convosch", &CreateConvosch),
       MakeEntry<CvfhOptions>("cvfh", &CreateCvfh),
       MakeEntry<EsfOptions>("esf", &CreateEsf),
@@ -65,6 +68,7 @@ const std::vector<Entry>& Registry() {
       MakeEntry<VcshOptions>("vcsh", &CreateVcsh),
       MakeEntry<VfhOptions>("vfh", &CreateVfh),
       MakeEntry<VoschOptions>("vosch", &CreateVosch),
+      MakeEntry<XyHistogramOptions>("xy_histogram", &CreateXyHistogram),
   };
   return entries;
 }

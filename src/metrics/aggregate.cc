@@ -56,7 +56,7 @@ RowSummary AggregateTrials(const std::vector<TrialScore>& trials, int max_k) {
   RowSummary row;
   row.n_trials = trials.size();
   std::vector<size_t> in_top_k(static_cast<size_t>(max_k), 0);
-  std::vector<double> rot, trans, add, adds, add_or_adds;
+  std::vector<double> rot, trans, yaw, add, adds, add_or_adds;
   for (const TrialScore& trial : trials) {
     if (trial.failed) {
       ++row.n_failed;
@@ -70,6 +70,7 @@ RowSummary AggregateTrials(const std::vector<TrialScore>& trials, int max_k) {
     ++row.n_pose_scored;
     AddIfMeasured(trial.errors->rot_err_deg, &rot);
     AddIfMeasured(trial.errors->trans_err_mm, &trans);
+    AddIfMeasured(trial.errors->yaw_err_deg, &yaw);
     AddIfMeasured(trial.errors->add_mm, &add);
     AddIfMeasured(trial.errors->adds_mm, &adds);
     AddIfMeasured(trial.errors->add_or_adds_mm, &add_or_adds);
@@ -80,6 +81,7 @@ RowSummary AggregateTrials(const std::vector<TrialScore>& trials, int max_k) {
   for (size_t count : in_top_k) row.top_k_rates.push_back(Rate(count, row.n_trials));
   row.rot_err_deg = Summarize(std::move(rot));
   row.trans_err_mm = Summarize(std::move(trans));
+  row.yaw_err_deg = Summarize(std::move(yaw));
   row.add_mm = Summarize(std::move(add));
   row.adds_mm = Summarize(std::move(adds));
   row.add_or_adds_mm = Summarize(std::move(add_or_adds));

@@ -50,6 +50,7 @@ struct RowSummary {
   // points; a degenerate estimated pose, which never counts as pose_ok either).
   ErrorStats rot_err_deg;
   ErrorStats trans_err_mm;
+  ErrorStats yaw_err_deg;
   ErrorStats add_mm;
   ErrorStats adds_mm;
   ErrorStats add_or_adds_mm;

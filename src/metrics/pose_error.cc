@@ -62,6 +62,25 @@ double TranslationErrorMm(const Pose& est_cam_from_model, const Pose& gt_cam_fro
   return 1000.0 * (est_cam_from_model * o - gt_cam_from_model * o).norm();
 }
 
+double YawErrorDeg(const Pose& est_cam_from_model, const Pose& gt_cam_from_model,
+                   const Symmetry& symmetry) {
+  if (symmetry.kind == Symmetry::Kind::kSphere) return 0.0;
+  if (symmetry.kind == Symmetry::Kind::kContinuous &&
+      std::abs(symmetry.axis.normalized().z()) > 1 - 1e-9)
+    return 0.0;
+  const Eigen::Matrix3d relative =
+      gt_cam_from_model.rotation.transpose() * est_cam_from_model.rotation;
+  double best = std::numeric_limits<double>::infinity();
+  for (const Eigen::Matrix3d& s : WithIdentity(symmetry.rotations)) {
+    // Twist about z of a unit quaternion (w, x, y, z): 2 atan2(z, w).
+    const Eigen::Quaterniond q(s.transpose() * relative);
+    double twist = std::abs(2 * std::atan2(q.z(), q.w()));
+    if (twist > M_PI) twist = 2 * M_PI - twist;
+    best = std::min(best, twist);
+  }
+  return best * kDegPerRad;
+}
+
 std::vector<Pose> SymmetryTransforms(const Symmetry& symmetry, double max_step_rad) {
   EVALRUN_CHECK(symmetry.kind != Symmetry::Kind::kSphere,
                 "a spherical symmetry has no finite set of transforms");

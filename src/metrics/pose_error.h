@@ -49,6 +49,15 @@ double RotationErrorDeg(const Pose& est_cam_from_model, const Pose& gt_cam_from_
 double TranslationErrorMm(const Pose& est_cam_from_model, const Pose& gt_cam_from_model,
                           const Symmetry& symmetry = Symmetry::None());
 
+// Yaw error, degrees in [0, 180], lower is better: the angle about the model's vertical axis
+// (z: every dataset stands its objects z up) of the relative rotation R_gt^T R_est, taken by
+// the swing-twist decomposition (the twist about z), minimised over the symmetries' listed
+// rotations. The measure of methods that estimate only the turn of an object about the
+// vertical (Ekvall, Hoffmann and Kragic, IROS 2003, section V: CCH pose from 70 training
+// yaws). A symmetry about z (continuous, or a sphere) makes every yaw right: 0.
+double YawErrorDeg(const Pose& est_cam_from_model, const Pose& gt_cam_from_model,
+                   const Symmetry& symmetry = Symmetry::None());
+
 // The model-frame transforms x -> S (x - o) + o of a symmetry, identity first; a continuous
 // symmetry sampled every `max_step_rad` or finer (bop_toolkit discretises the same way for
 // MSSD). kSphere has no finite sampling: EVALRUN_CHECK fails; its callers special-case it.

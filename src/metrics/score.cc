@@ -10,6 +10,7 @@ PoseErrors ScorePose(const Pose& est_cam_from_model, const Pose& gt_cam_from_mod
   PoseErrors errors;
   errors.rot_err_deg = RotationErrorDeg(est_cam_from_model, gt_cam_from_model, model.symmetry());
   errors.trans_err_mm = TranslationErrorMm(est_cam_from_model, gt_cam_from_model, model.symmetry());
+  errors.yaw_err_deg = YawErrorDeg(est_cam_from_model, gt_cam_from_model, model.symmetry());
   if (model.has_points()) {
     const AddResult add = AddAndAddSMm(est_cam_from_model, gt_cam_from_model, model.index());
     errors.add_mm = add.add_mm;

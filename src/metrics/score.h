@@ -59,8 +59,9 @@ struct MetricsOptions {
 
 // The errors of one pose estimate against the truth; lower is better for all.
 struct PoseErrors {
-  double rot_err_deg = 0;                                     // RotationErrorDeg, symmetry-aware
-  double trans_err_mm = 0;                                    // TranslationErrorMm, symmetry-aware
+  double rot_err_deg = 0;   // RotationErrorDeg, symmetry-aware
+  double trans_err_mm = 0;  // TranslationErrorMm, symmetry-aware
+  double yaw_err_deg = 0;   // YawErrorDeg: the turn about the vertical only, symmetry-aware
   double add_mm = std::numeric_limits<double>::quiet_NaN();   // AddMm; NaN without points
   double adds_mm = std::numeric_limits<double>::quiet_NaN();  // AddSMm; NaN without points
   // ADD(-S): ADD-S for an object with a declared symmetry, ADD otherwise (Hinterstoisser et

@@ -1,5 +1,5 @@
 evalrun_library(perturb
-  SOURCES blur.cc colour_adjust.cc depth_noise.cc distance.cc fast_random.cc illumination.cc
+  SOURCES background.cc blur.cc clutter.cc colour_adjust.cc depth_noise.cc distance.cc fast_random.cc illumination.cc
           kinect_noise.cc lighting.cc occlusion.cc perturbation.cc registry.cc resolution.cc
           rgb_noise.cc view_utils.cc
   DEPS evalrun_render evalrun_config evalrun_geometry evalrun_util Eigen3::Eigen

@@ -8,7 +8,9 @@
 #include <vector>
 
 #include "config/fields.h"
+#include "perturb/background.h"
 #include "perturb/blur.h"
+#include "perturb/clutter.h"
 #include "perturb/colour_adjust.h"
 #include "perturb/depth_noise.h"
 #include "perturb/distance.h"
@@ -73,6 +75,8 @@ const std::vector<Entry>& Entries() {
       MakeEntry<AmbientRatio>("ambient share of the light, before rendering"),
       MakeEntry<ColourTemperature>("blackbody colour of the lights, fixed white balance"),
       MakeEntry<Occlusion>("an occluder hiding a fraction of the object"),
+      MakeEntry<Clutter>("distractor spheres and boxes around the object (look-alike colour)"),
+      MakeEntry<Background>("random colour blocks behind the object in the colour image"),
       MakeEntry<Blur>("Gaussian blur of the colour image"),
       MakeEntry<Resolution>("integer down-sampling, intrinsics changed to match"),
       MakeEntry<DepthNoise>("Gaussian depth noise (VOSCH)"),

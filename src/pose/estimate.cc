@@ -56,6 +56,16 @@ void PoseOptions::Check() const {
     // Keys relative to this struct, as the config reader reports them.
     throw OptionError(JoinKey("refine", e.key()), e.what());
   }
+  try {
+    scaling_series.Check();
+  } catch (const OptionError& e) {
+    throw OptionError(JoinKey("scaling_series", e.key()), e.what());
+  }
+  try {
+    yaw.Check();
+  } catch (const OptionError& e) {
+    throw OptionError(JoinKey("yaw", e.key()), e.what());
+  }
 }
 
 }  // namespace evalrun

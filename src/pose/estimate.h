@@ -13,7 +13,9 @@
 #include "geometry/pose.h"
 #include "pose/pose_model.h"
 #include "pose/refine.h"
+#include "pose/scaling_series.h"
 #include "pose/verify.h"
+#include "pose/yaw_vote.h"
 
 namespace evalrun {
 
@@ -49,6 +51,13 @@ std::optional<Pose> FrameInitialPose(const TrainingView& train, int train_histog
 enum class InitialPoseMethod {
   kCentroid,
   kFrame,  // the SGURF alignment where both frames are valid, else the centroid
+  // Scaling Series (scaling_series.h) over the predicted object's model from the observed
+  // centroid, orientation unknown: the matched view is used for recognition only.
+  kScalingSeries,
+  // The CCH paper's yaw vote (yaw_vote.h) over the predicted object's training views, for
+  // intersection-matched image descriptors (cch, xy_histogram): the best view turned about the
+  // model's vertical to the voted yaw.
+  kYawVote,
 };
 
 // The "pose" config block: {"initial": ..., "model_points": ..., "refine": {...}}.
@@ -56,16 +65,26 @@ struct PoseOptions {
   InitialPoseMethod initial = InitialPoseMethod::kFrame;
   int model_points = 5000;
   RefineOptions refine;
+  ScalingSeriesOptions scaling_series;
+  YawVoteOptions yaw;
 
   template <class V>
   void VisitFields(V& v) {
     v("initial", initial,
-      "initial pose: the matched view's rotation on the observed centroid, or the SGURF "
-      "alignment of the matched frames (falls back to the centroid without valid frames)",
-      {{"centroid", InitialPoseMethod::kCentroid}, {"frame", InitialPoseMethod::kFrame}});
+      "initial pose: the matched view's rotation on the observed centroid, the SGURF "
+      "alignment of the matched frames (falls back to the centroid without valid frames), or "
+      "a Scaling Series search of the predicted object's pose, or the yaw vote over its training "
+      "views (cch, xy_histogram)",
+      {{"centroid", InitialPoseMethod::kCentroid},
+       {"frame", InitialPoseMethod::kFrame},
+       {"scaling_series", InitialPoseMethod::kScalingSeries},
+       {"yaw_vote", InitialPoseMethod::kYawVote}});
     v("model_points", model_points,
       "points sampled on each model's surface for refinement and verification (PoseModel)");
     v("refine", refine, "refinement of the initial pose");
+    v("scaling_series", scaling_series,
+      "the Scaling Series search (initial \"scaling_series\" and the scaling_series pipeline)");
+    v("yaw", yaw, "the yaw vote (initial \"yaw_vote\")");
   }
   void Check() const;
 };
@@ -75,8 +94,10 @@ struct InitialPose {
   bool from_frame = false;  // false: the centroid pose (chosen, or the fallback)
 };
 
-// The initial pose `method` asks for, with the fallback applied. The frame arguments are the
-// matched training histogram and the query Signature's frames / frame_valid / histogram.
+// The initial pose `method` asks for, with the fallback applied. kScalingSeries needs the
+// model's distance field and is the caller's (EstimateScalingSeries): here it is the centroid. The
+// frame arguments are the matched training histogram and the query Signature's frames / frame_valid
+// / histogram.
 InitialPose EstimateInitialPose(InitialPoseMethod method, const TrainingView& train,
                                 int train_histogram, const Eigen::Vector3f& observed_centroid_cam,
                                 const std::vector<Pose>& scene_frames,

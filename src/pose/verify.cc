@@ -1,6 +1,7 @@
 #include "pose/verify.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "config/check.h"
 
@@ -31,6 +32,52 @@ Verification VerifyPose(const PointSet& observed, const PoseModel& model,
   result.points = keep;
   result.inlier_fraction = static_cast<double>(result.inliers) / static_cast<double>(keep);
   result.accepted = result.inlier_fraction >= options.min_inlier_fraction;
+  return result;
+}
+
+namespace {
+constexpr double kMinFacing = 0.3;  // cosine between the normal and the ray to the camera
+}  // namespace
+
+DepthSupport DepthConsistency(const std::vector<float>& depth, const Intrinsics& intrinsics,
+                              const PoseModel& model, const Pose& cam_from_model,
+                              double tolerance) {
+  DepthSupport result;
+  const size_t pixels = static_cast<size_t>(intrinsics.width) * intrinsics.height;
+  if (depth.size() != pixels) return result;
+  for (size_t i = 0; i < model.size(); ++i) {
+    const Eigen::Vector3d x = cam_from_model * model.points()[i].cast<double>();
+    const Eigen::Vector3d n = cam_from_model.rotation * model.normals()[i].cast<double>();
+    // Behind the camera, facing away, or seen at a grazing angle (past ~73 degrees a face
+    // covers too few pixels, at depth edges, to be judged).
+    if (x.z() <= 0 || n.dot(x) > -kMinFacing * x.norm()) continue;
+    const long u = std::lround(intrinsics.fx * x.x() / x.z() + intrinsics.cx);
+    const long v = std::lround(intrinsics.fy * x.y() / x.z() + intrinsics.cy);
+    if (u < 0 || v < 0 || u >= intrinsics.width || v >= intrinsics.height) continue;
+    // The 3 x 3 neighbourhood: a point on the silhouette may round onto the background, and
+    // sensors drop readings at depth edges.
+    bool supported = false, occluded = false;
+    for (long dv = -1; dv <= 1 && !supported; ++dv)
+      for (long du = -1; du <= 1; ++du) {
+        const long uu = u + du, vv = v + dv;
+        if (uu < 0 || vv < 0 || uu >= intrinsics.width || vv >= intrinsics.height) continue;
+        const double observed = depth[static_cast<size_t>(vv) * intrinsics.width + uu];
+        if (observed > 0 && std::abs(observed - x.z()) <= tolerance) {
+          supported = true;
+          break;
+        }
+        if (du == 0 && dv == 0 && observed > 0 && observed < x.z()) occluded = true;
+      }
+    if (supported)
+      ++result.supported;
+    else if (occluded)
+      ++result.occluded;
+    else
+      ++result.violated;
+  }
+  const size_t counted = result.supported + result.violated;
+  if (counted > 0)
+    result.fraction = static_cast<double>(result.supported) / static_cast<double>(counted);
   return result;
 }
 

@@ -5,11 +5,13 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <vector>
 
 #include "config/fields.h"
 #include "geometry/pose.h"
 #include "pose/pose_model.h"
 #include "preprocess/point_set.h"
+#include "render/camera.h"
 
 namespace evalrun {
 
@@ -45,5 +47,22 @@ struct Verification {
 // min_inlier_fraction > 0. Deterministic and thread-safe.
 Verification VerifyPose(const PointSet& observed, const PoseModel& model,
                         const Pose& cam_from_model, const VerifyOptions& options);
+
+// Free-space consistency of a posed model with a depth image (metric z per pixel, 0 = no
+// reading): each model surface point that faces the camera (less obliquely than ~73 degrees)
+// and projects into the image is
+// supported when a pixel of its 3 x 3 neighbourhood has depth within `tolerance` (metres) of
+// its own (silhouette rounding, edge dropout), occluded when its pixel shows something nearer
+// (neutral: clutter, or the model itself for concave shapes), and violated otherwise (the sensor
+// sees past where the model would be, or nothing at all). A pose that explains a small look-alike
+// with part of a large model leaves the rest of the model floating in free space. Points whose
+// depth is <= 0 are skipped.
+struct DepthSupport {
+  double fraction = std::numeric_limits<double>::quiet_NaN();  // supported / (supported +
+                                                               // violated); higher is better
+  size_t supported = 0, violated = 0, occluded = 0;
+};
+DepthSupport DepthConsistency(const std::vector<float>& depth, const Intrinsics& intrinsics,
+                              const PoseModel& model, const Pose& cam_from_model, double tolerance);
 
 }  // namespace evalrun

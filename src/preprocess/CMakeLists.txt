@@ -1,6 +1,6 @@
 evalrun_library(preprocess
   SOURCES backproject.cc filters.cc mls.cc neighbour_grid.cc normals.cc pipeline.cc
-          segmentation.cc table_scene.cc view_io.cc
+          colour_segmentation.cc segmentation.cc table_scene.cc view_io.cc
   DEPS evalrun_render evalrun_dataset evalrun_geometry evalrun_config evalrun_util Eigen3::Eigen
        fmt::fmt)
 # PRIVATE: OpenCV and JSON are used in view_io.cc only, PCL (its MLS) in mls.cc only: no header

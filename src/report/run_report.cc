@@ -1,5 +1,6 @@
 #include "report/run_report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -34,9 +35,15 @@ const std::vector<std::string> kTrailingColumns = {"object",
                                                    "trans_err_mm",
                                                    "add_mm",
                                                    "adds_mm",
+                                                   "yaw_err_deg",
                                                    "pose_ok",
                                                    "inlier_fraction",
                                                    "icp_iterations",
+                                                   "yaw_confidence",
+                                                   "loc",
+                                                   "winnr",
+                                                   "winsz",
+                                                   "int",
                                                    "t_render_ms",
                                                    "t_preprocess_ms",
                                                    "t_feature_ms",
@@ -54,6 +61,12 @@ std::string SweepCell(const nlohmann::json& value) {
 
 nlohmann::json Json(double value) {
   return std::isnan(value) ? nlohmann::json(nullptr) : nlohmann::json(value);
+}
+
+// part / whole, null for an empty whole.
+nlohmann::json Share(size_t part, size_t whole) {
+  return whole == 0 ? nlohmann::json(nullptr)
+                    : nlohmann::json(static_cast<double>(part) / static_cast<double>(whole));
 }
 
 nlohmann::json StatsJson(const ErrorStats& stats, bool with_rmse) {
@@ -114,9 +127,15 @@ std::string TrialsCsv(const std::vector<TrialRow>& rows, const std::vector<Sweep
                              Number(r.trans_err_mm),
                              Number(r.add_mm),
                              Number(r.adds_mm),
+                             Number(r.yaw_err_deg),
                              std::string(r.pose_ok ? "1" : "0"),
                              Number(r.inlier_fraction),
                              std::to_string(r.icp_iterations),
+                             Number(r.yaw_confidence),
+                             std::to_string(r.loc),
+                             std::to_string(r.winnr),
+                             Number(r.winsz),
+                             Number(r.integrity),
                              Number(r.t_render_ms),
                              Number(r.t_preprocess_ms),
                              Number(r.t_feature_ms),
@@ -199,9 +218,15 @@ std::vector<TrialRow> ReadTrialsCsv(const std::string& path, const std::vector<S
     r.trans_err_mm = number();
     r.add_mm = number();
     r.adds_mm = number();
+    r.yaw_err_deg = number();
     r.pose_ok = boolean();
     r.inlier_fraction = number();
     r.icp_iterations = static_cast<int>(integer());
+    r.yaw_confidence = number();
+    r.loc = static_cast<int>(integer());
+    r.winnr = static_cast<int>(integer());
+    r.winsz = number();
+    r.integrity = number();
     r.t_render_ms = number();
     r.t_preprocess_ms = number();
     r.t_feature_ms = number();
@@ -245,8 +270,27 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
     std::vector<TrialScore> scores;
     std::vector<double> inliers, render, preprocess, feature, match, pose;
     size_t rejected = 0, refine_failed = 0;
+    // Localisation (rows that ran it: loc >= 0) and yaw within 30 degrees (the paper's
+    // criterion) over the pose-scored trials.
+    size_t localised = 0, located = 0, yaw_scored = 0, yaw_within_30 = 0, yaw_mirrored = 0;
+    std::vector<double> winnr, winsz, integrity;
     for (const TrialRow* row : groups[g]) {
       scores.push_back(row->Score());
+      if (row->loc >= 0) {
+        ++localised;
+        if (row->loc == 1) {
+          ++located;
+          winnr.push_back(row->winnr);
+          winsz.push_back(row->winsz);
+          integrity.push_back(row->integrity);
+        }
+      }
+      if (row->correct && row->status != "failed" && row->status != "rejected" &&
+          !std::isnan(row->yaw_err_deg)) {
+        ++yaw_scored;
+        yaw_within_30 += row->yaw_err_deg <= 30;
+        yaw_mirrored += row->yaw_err_deg >= 150;
+      }
       render.push_back(row->t_render_ms);
       preprocess.push_back(row->t_preprocess_ms);
       rejected += row->status == "rejected";
@@ -276,6 +320,11 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
                        {"top_k_rates", top_k},
                        {"rot_err_deg", StatsJson(s.rot_err_deg, true)},
                        {"trans_err_mm", StatsJson(s.trans_err_mm, true)},
+                       {"yaw_err_deg", StatsJson(s.yaw_err_deg, true)},
+                       {"yaw_within_30_rate", Share(yaw_within_30, yaw_scored)},
+                       // Front / back confusions (the CCH paper's mirror poses): within 30 degrees
+                       // of a half turn.
+                       {"yaw_mirror_rate", Share(yaw_mirrored, yaw_scored)},
                        {"add_mm", StatsJson(s.add_mm, false)},
                        {"adds_mm", StatsJson(s.adds_mm, false)},
                        {"inlier_fraction", StatsJson(inlier_stats, false)},
@@ -285,6 +334,17 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
                          {"feature", TimeJson(feature)},
                          {"match", TimeJson(match)},
                          {"pose", TimeJson(pose)}}}};
+    if (localised > 0) {
+      auto mean = [](const std::vector<double>& v) {
+        return nlohmann::json{
+            {"mean", v.empty() ? nlohmann::json(nullptr) : Json(Summarize(v).mean)}};
+      };
+      row["localisation"] = {{"n", localised},
+                             {"loc_rate", static_cast<double>(located) / localised},
+                             {"winnr", mean(winnr)},
+                             {"winsz", mean(winsz)},
+                             {"int", mean(integrity)}};
+    }
     if (g < plan.train.size()) {
       const TrainInfo& train = plan.train[g];
       row["train"] = {{"views", train.views},
@@ -297,6 +357,25 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
     summary["rows"].push_back(std::move(row));
   }
   return summary;
+}
+
+nlohmann::json MakeSummaryByObject(const SummaryPlan& plan, std::vector<TrialRow> rows) {
+  SummaryPlan by_object = plan;
+  SweepAxis axis;
+  axis.key = "object";
+  for (const TrialRow& row : rows)
+    if (std::find(axis.values.begin(), axis.values.end(), nlohmann::json(row.object)) ==
+        axis.values.end())
+      axis.values.push_back(row.object);
+  by_object.sweep.push_back(axis);
+  by_object.train.clear();
+  const size_t descriptors = plan.descriptors.size();
+  for (size_t i = 0; i + descriptors <= plan.train.size(); i += descriptors)
+    for (size_t o = 0; o < axis.values.size(); ++o)
+      by_object.train.insert(by_object.train.end(), plan.train.begin() + i,
+                             plan.train.begin() + i + descriptors);
+  for (TrialRow& row : rows) row.condition.push_back(row.object);
+  return MakeSummary(by_object, rows);
 }
 
 SummaryPlan PlanFromSummary(const nlohmann::json& summary, const std::string& source) {

@@ -44,6 +44,12 @@ std::vector<TrialRow> ReadTrialsCsv(const std::string& path, const std::vector<S
 // median, p95}}, train {views, failed_views, entries, seconds, from_cache}. NaN as null.
 nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>& rows);
 
+// The summary with the object as one more (last) sweep axis, "object": the per-object table
+// of a run (`evalrun report --by-object`), e.g. a paper's per-object pose errors. Objects in
+// the order they first appear in `rows`; each condition's training info is repeated per
+// object.
+nlohmann::json MakeSummaryByObject(const SummaryPlan& plan, std::vector<TrialRow> rows);
+
 // The plan back from a summary.json (merge reads it from the shards); train infos included.
 SummaryPlan PlanFromSummary(const nlohmann::json& summary, const std::string& source);
 

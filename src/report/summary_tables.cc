@@ -347,10 +347,15 @@ MetricInfo ParseMetric(const std::string& metric) {
     const char* unit;
     std::vector<std::string> stats;  // allowed statistics, the first is the default
     int decimals;
+    bool higher_is_better = false;
   };
   static const std::vector<Family> kFamilies = {
       {"rot_err_deg", "rotation error", "deg", {"median", "mean", "rmse"}, 1},
       {"trans_err_mm", "translation error", "mm", {"median", "mean", "rmse"}, 1},
+      {"yaw_err_deg", "yaw error", "deg", {"median", "mean", "rmse"}, 1},
+      {"localisation.winsz", "window size (image fraction)", "-", {"mean"}, 3},
+      {"localisation.int", "object share in the window", "-", {"mean"}, 2, true},
+      {"localisation.winnr", "rank of the right window", "-", {"mean"}, 2},
       {"add_mm", "ADD", "mm", {"median", "mean"}, 1},
       {"time_ms.feature", "feature time", "ms", {"median", "mean", "p95"}, 2},
       {"time_ms.match", "match time", "ms", {"median", "mean", "p95"}, 2},
@@ -358,6 +363,19 @@ MetricInfo ParseMetric(const std::string& metric) {
       {"time_ms.render", "render time", "ms", {"median", "mean", "p95"}, 2},
   };
   MetricInfo info;
+  if (metric == "loc_rate" || metric == "yaw_within_30_rate" || metric == "yaw_mirror_rate") {
+    info.name = metric;
+    info.path = metric == "loc_rate" ? std::vector<std::string>{"localisation", "loc_rate"}
+                                     : std::vector<std::string>{metric};
+    info.title = metric == "loc_rate" ? "localisation rate, LOC (%)"
+                 : metric == "yaw_within_30_rate"
+                     ? "yaw within 30 deg (%)"
+                     : "yaw mirrored, within 30 deg of a half turn (%)";
+    info.is_rate = true;
+    info.higher_is_better = metric != "yaw_mirror_rate";
+    info.decimals = 1;
+    return info;
+  }
   if (metric == "recognition_rate" || metric == "pose_success_rate") {
     info.name = metric;
     info.path = {metric};
@@ -384,13 +402,18 @@ MetricInfo ParseMetric(const std::string& metric) {
     info.path = dot == std::string::npos
                     ? std::vector<std::string>{key, stat}
                     : std::vector<std::string>{key.substr(0, dot), key.substr(dot + 1), stat};
-    info.title = fmt::format("{} {} ({})", stat, family.what, family.unit);
+    info.title = std::string(family.unit) == "-"
+                     ? fmt::format("{} {}", stat, family.what)
+                     : fmt::format("{} {} ({})", stat, family.what, family.unit);
     info.decimals = family.decimals;
+    info.higher_is_better = family.higher_is_better;
     return info;
   }
   throw InputError(
       "metric: expected recognition_rate, pose_success_rate, rot_err_deg[.mean|.median|.rmse], "
-      "trans_err_mm[.mean|.median|.rmse], add_mm[.mean|.median] or "
+      "trans_err_mm[.mean|.median|.rmse], yaw_err_deg[.mean|.median|.rmse], "
+      "yaw_within_30_rate, yaw_mirror_rate, loc_rate, localisation.{winnr|winsz|int}, "
+      "add_mm[.mean|.median] or "
       "time_ms.{feature|match|pose|render}[.mean|.median|.p95], found \"" +
       metric + "\"");
 }

@@ -1,7 +1,11 @@
 #include "runner/experiment.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "config/fields.h"
 #include "util/error.h"
@@ -115,6 +119,18 @@ void ExperimentOptions::Check() const {
 
 namespace {
 
+// A {"type": "scaling_series", ...} entry: the type key plus the pipeline's options.
+struct ScalingSeriesSpec {
+  std::string type;
+  ScalingSeriesPipelineOptions options;
+  template <class V>
+  void VisitFields(V& v) {
+    v("type", type, "pipeline type");
+    options.VisitFields(v);
+  }
+  void Check() const { options.Check(); }
+};
+
 // Reads the options of a loaded (and possibly overridden) document into `experiment`.
 void ReadExperiment(Experiment* experiment) {
   experiment->options = ReadOptions<ExperimentOptions>(experiment->document);
@@ -141,14 +157,45 @@ void ReadExperiment(Experiment* experiment) {
       ReadOptions(experiment->document, spec["matcher"], key + ".matcher", &entry.matcher);
       spec.erase("matcher");
     }
-    entry.descriptor = CreateDescriptor(spec, key, experiment->document);
-    if (entry.label.empty()) entry.label = std::string(entry.descriptor->name());
+    if (spec.is_object() && spec.value("type", nlohmann::json()) == kScalingSeriesType) {
+      ScalingSeriesSpec parsed;
+      ReadOptions(experiment->document, spec, key, &parsed);
+      entry.scaling_series = std::make_shared<const ScalingSeriesPipelineOptions>(parsed.options);
+      if (entry.label.empty()) entry.label = kScalingSeriesType;
+      entry.options = WriteOptions(parsed);
+    } else {
+      // The registry knows descriptors only; an unknown type hears of the pipeline too.
+      const std::vector<std::string> names = DescriptorNames();
+      if (spec.is_object() && spec.contains("type") && spec["type"].is_string() &&
+          std::find(names.begin(), names.end(), spec["type"].get<std::string>()) == names.end())
+        throw InputError(
+            fmt::format("{}: {}.type: expected one of {}, or the pipeline {}, found {}",
+                        experiment->document.OriginOf(key + ".type"), key, fmt::join(names, ", "),
+                        kScalingSeriesType, spec["type"].dump()));
+      entry.descriptor = CreateDescriptor(spec, key, experiment->document);
+      if (entry.label.empty()) entry.label = std::string(entry.descriptor->name());
+      entry.options = entry.descriptor->options();
+    }
     if (!labels.insert(entry.label).second)
       throw InputError(experiment->document.OriginOf(key) + ": " + key +
                        ": expected a unique row name, found \"" + entry.label +
                        "\" twice (give one a \"label\")");
-    entry.options = entry.descriptor->options();
     experiment->descriptors.push_back(std::move(entry));
+  }
+  // The scaling_series pipeline learns colour models from training images and segments test
+  // images: whole-object observations have neither.
+  for (const DescriptorEntry& entry : experiment->descriptors) {
+    if (entry.scaling_series == nullptr) continue;
+    for (const char* set : {"train", "test"}) {
+      const ViewSetOptions& views =
+          std::string(set) == "train" ? experiment->options.train : experiment->options.test;
+      if (views.sampler == ViewSetOptions::Sampler::kSurface)
+        throw InputError(fmt::format(
+            "{}: {}.sampler: expected rendered views (grid, fibonacci or random) for the "
+            "scaling_series pipeline (its colour models and segmentation need images), found "
+            "\"surface\"",
+            experiment->document.OriginOf(std::string(set) + ".sampler"), set));
+    }
   }
   // The dataset path is relative to the file that named it (a base config or the CLI's cwd).
   const std::string& origin = experiment->document.OriginOf("dataset");

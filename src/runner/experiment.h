@@ -16,6 +16,8 @@
 #include "preprocess/pipeline.h"
 #include "render/camera.h"
 #include "render/renderer.h"
+#include "runner/image_trials.h"
+#include "runner/scaling_series_pipeline.h"
 
 namespace evalrun {
 
@@ -135,6 +137,7 @@ struct ExperimentOptions {
   MatcherOptions matcher;
   PoseOptions pose;
   VerifyOptions verify;
+  LocalisationOptions localisation;
   MetricsOptions metrics;
   std::vector<SweepAxis> sweep;
   OutputOptions output;
@@ -165,6 +168,8 @@ struct ExperimentOptions {
       "descriptor entry's \"matcher\")");
     v("pose", pose, "pose estimation from the matched training view");
     v("verify", verify, "pose verification by inlier fraction");
+    v("localisation", localisation,
+      "image search for the test object (cch, xy_histogram rows; the CCH paper's Table I)");
     v("metrics", metrics, "success thresholds and statistics");
     v("sweep", sweep,
       "conditions: [{\"key\": \"perturb.depth_noise.sigma_mm\", \"values\": [0, 2, 4]}, "
@@ -179,9 +184,12 @@ struct ExperimentOptions {
 // A descriptor of the experiment, created from its config entry.
 // An entry's optional "matcher" block is merged over the experiment's: its keys replace the
 // global ones (nested blocks key by key), so one config can compare classifiers per row.
+// An entry {"type": "scaling_series", ...} is a pipeline without a descriptor: it sets
+// `scaling_series` and leaves `descriptor` null (no training database, no matcher).
 struct DescriptorEntry {
   std::string label;  // table row name: the entry's "label", else its type
   std::shared_ptr<const Descriptor> descriptor;
+  std::shared_ptr<const ScalingSeriesPipelineOptions> scaling_series;
   nlohmann::json options;  // resolved, for the training-cache key (without label and matcher)
   MatcherOptions matcher;  // the experiment's matcher with the entry's override applied
 };

@@ -1,6 +1,8 @@
 #include "runner/results.h"
 
 #include <cmath>
+#include <limits>
+#include <string>
 
 namespace evalrun {
 
@@ -14,6 +16,7 @@ TrialScore TrialRow::Score() const {
     PoseErrors errors;
     errors.rot_err_deg = rot_err_deg;
     errors.trans_err_mm = trans_err_mm;
+    errors.yaw_err_deg = yaw_err_deg;
     errors.add_mm = add_mm;
     errors.adds_mm = adds_mm;
     score.errors = errors;
@@ -23,12 +26,23 @@ TrialScore TrialRow::Score() const {
 
 namespace {
 
+// JSON has no NaN or infinity: NaN is null, infinities are the strings "inf" and "-inf" (the
+// yaw vote's confidence is infinite when the vote has one mode).
 nlohmann::json Number(double value) {
-  return std::isnan(value) ? nlohmann::json(nullptr) : nlohmann::json(value);
+  if (std::isnan(value)) return nullptr;
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  return value;
 }
 
 double NumberFrom(const nlohmann::json& j) {
-  return j.is_null() ? TrialRow::kNaN : j.get<double>();
+  if (j.is_null()) return TrialRow::kNaN;
+  if (j.is_string()) {
+    const std::string text = j.get<std::string>();
+    if (text == "inf") return std::numeric_limits<double>::infinity();
+    if (text == "-inf") return -std::numeric_limits<double>::infinity();
+    throw nlohmann::json::type_error::create(302, "expected a number, found \"" + text + "\"", &j);
+  }
+  return j.get<double>();
 }
 
 }  // namespace
@@ -52,9 +66,15 @@ nlohmann::json TrialRow::ToJson() const {
                         {"trans_err_mm", Number(trans_err_mm)},
                         {"add_mm", Number(add_mm)},
                         {"adds_mm", Number(adds_mm)},
+                        {"yaw_err_deg", Number(yaw_err_deg)},
                         {"pose_ok", pose_ok},
                         {"inlier_fraction", Number(inlier_fraction)},
                         {"icp_iterations", icp_iterations},
+                        {"yaw_confidence", Number(yaw_confidence)},
+                        {"loc", loc},
+                        {"winnr", winnr},
+                        {"winsz", Number(winsz)},
+                        {"int", Number(integrity)},
                         {"t_render_ms", t_render_ms},
                         {"t_preprocess_ms", t_preprocess_ms},
                         {"t_feature_ms", t_feature_ms},
@@ -84,9 +104,15 @@ TrialRow TrialRow::FromJson(const nlohmann::json& j) {
   row.trans_err_mm = NumberFrom(j.at("trans_err_mm"));
   row.add_mm = NumberFrom(j.at("add_mm"));
   row.adds_mm = NumberFrom(j.at("adds_mm"));
+  row.yaw_err_deg = NumberFrom(j.at("yaw_err_deg"));
   row.pose_ok = j.at("pose_ok").get<bool>();
   row.inlier_fraction = NumberFrom(j.at("inlier_fraction"));
   row.icp_iterations = j.at("icp_iterations").get<int>();
+  row.yaw_confidence = NumberFrom(j.at("yaw_confidence"));
+  row.loc = j.at("loc").get<int>();
+  row.winnr = j.at("winnr").get<int>();
+  row.winsz = NumberFrom(j.at("winsz"));
+  row.integrity = NumberFrom(j.at("int"));
   row.t_render_ms = j.at("t_render_ms").get<double>();
   row.t_preprocess_ms = j.at("t_preprocess_ms").get<double>();
   row.t_feature_ms = j.at("t_feature_ms").get<double>();

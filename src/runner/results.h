@@ -33,9 +33,20 @@ struct TrialRow {
   // Pose errors of the predicted pose against the truth, measured in the true object's frame
   // (NaN without a pose); lower is better.
   double rot_err_deg = kNaN, trans_err_mm = kNaN, add_mm = kNaN, adds_mm = kNaN;
+  double yaw_err_deg = kNaN;  // the turn about the model's vertical (z) only
   bool pose_ok = false;
   double inlier_fraction = kNaN;  // verification score
   int icp_iterations = 0;
+  // Yaw estimation (CCH, Ekvall et al. 2003): C = (mu_max - mu_avg) / (mu_2nd - mu_avg) of the
+  // yaw vote, higher is more certain; NaN for other pipelines.
+  double yaw_confidence = kNaN;
+  // Localisation in the image (CCH's window search, the paper's Table I); loc -1 = not run.
+  // loc: a candidate window holds >= 40 % of the object; winnr: the rank of the first such
+  // window (0: none); winsz: its area / the image's; integrity ("INT"): the object's share
+  // inside it. Higher loc and integrity are better, lower winnr and winsz.
+  int loc = -1;
+  int winnr = 0;
+  double winsz = kNaN, integrity = kNaN;
   // Whole-object observations (sampler surface): t_render_ms is the time to sample the
   // surface and t_preprocess_ms 0. With a classifier t_match_ms is its ranking and t_pose_ms
   // includes the nearest-neighbour search for the predicted object's nearest training view.

@@ -25,6 +25,7 @@
 #include "preprocess/view_io.h"
 #include "render/renderer.h"
 #include "runner/progress.h"
+#include "runner/scaling_series_pipeline.h"
 #include "runner/surface.h"
 #include "runner/training.h"
 #include "util/error.h"
@@ -56,6 +57,17 @@ struct ConditionState {
   std::vector<std::shared_ptr<const Matcher>> matchers;           // per descriptor
   // Per descriptor; null where the entry's matcher.classifier is nn.
   std::vector<std::shared_ptr<const Classifier>> classifiers;
+  // Per descriptor; set for the scaling_series pipeline rows only (which have no trained
+  // descriptor, matcher or classifier).
+  std::vector<std::shared_ptr<const ScalingSeriesModels>> scaling_series;
+};
+
+// What every trial shares, per catalog object, built once.
+struct ObjectModels {
+  std::vector<PoseModel> pose;
+  std::vector<MetricModel> metric;
+  // For Scaling Series (pipeline rows and pose.initial "scaling_series"); empty otherwise.
+  std::vector<std::unique_ptr<const DistanceField>> fields;
 };
 
 // A trained classifier and what training it took.
@@ -196,12 +208,30 @@ class Journal {
 
 // Runs every descriptor on one prepared test view.
 std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Catalog& catalog,
-                                     const std::vector<PoseModel>& pose_models,
-                                     const std::vector<MetricModel>& metric_models,
-                                     const TestCase& test, const Observation& observation,
-                                     const Pose& gt_cam_from_model, const TrialRow& base) {
+                                     const ObjectModels& models, const TestCase& test,
+                                     const Observation& observation, const Pose& gt_cam_from_model,
+                                     const TrialRow& base) {
   const ExperimentOptions& options = condition.experiment.options;
   const ObjectModel& object = catalog.objects[test.object];
+  const std::vector<PoseModel>& pose_models = models.pose;
+  const std::vector<MetricModel>& metric_models = models.metric;
+  const uint64_t pose_seed =
+      DeriveSeed(options.seed, {"scaling-series", object.id, std::to_string(test.view)});
+  auto score = [&](TrialRow* row, const std::vector<std::string>& ranked, const Pose& pose) {
+    const TrialScore trial =
+        ScoreTrial(object.id, ranked, std::optional<Pose>(pose), gt_cam_from_model,
+                   metric_models[test.object], options.metrics.success);
+    row->rank = trial.rank;
+    row->correct = trial.correct;
+    row->pose_ok = trial.pose_ok;
+    if (trial.errors) {
+      row->rot_err_deg = trial.errors->rot_err_deg;
+      row->trans_err_mm = trial.errors->trans_err_mm;
+      row->yaw_err_deg = trial.errors->yaw_err_deg;
+      row->add_mm = trial.errors->add_mm;
+      row->adds_mm = trial.errors->adds_mm;
+    }
+  };
   std::vector<TrialRow> rows;
   // Rows that share a trained descriptor (one descriptor, several classifiers) share its
   // signature: computed once, each row reporting the time it took.
@@ -220,6 +250,34 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
       row.status = "failed";
       row.message = message;
     };
+    if (entry.scaling_series != nullptr) {
+      // Its own segmentation (by colour, on the image): the preprocessed points are not used.
+      if (observation.view == nullptr) {
+        fail("the scaling_series pipeline needs rendered views (test.sampler is \"surface\")");
+        rows.push_back(std::move(row));
+        continue;
+      }
+      const PipelineOutcome outcome = RunScalingSeriesPipeline(
+          *entry.scaling_series, options.pose.scaling_series, *condition.scaling_series[d],
+          pose_models, models.fields, *observation.view, test.object, pose_seed);
+      row.t_feature_ms = outcome.segment_ms;
+      row.t_pose_ms = outcome.pose_ms;
+      row.icp_iterations = outcome.icp_iterations;
+      row.inlier_fraction = outcome.inlier_fraction;
+      std::vector<std::string> ranked;
+      for (size_t o : outcome.ranked) ranked.push_back(catalog.objects[o].id);
+      if (!ranked.empty()) row.predicted_object = ranked.front();
+      if (!outcome.cam_from_model) {
+        fail(outcome.message);
+      } else if (!outcome.accepted) {
+        row.status = "rejected";
+        row.message = outcome.message;
+      } else {
+        score(&row, ranked, *outcome.cam_from_model);
+      }
+      rows.push_back(std::move(row));
+      continue;
+    }
     if (observation.points.empty()) {
       fail("empty view: no object points after preprocessing");
       rows.push_back(std::move(row));
@@ -287,26 +345,78 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
       }
       const EntryLabel& label = matcher.database().label(best.entry);
       row.predicted_object = ranked.front();
+      const TrainedDescriptor& trained = *condition.trained[d];
+      // The window search for the predicted object over the whole image (the CCH paper's
+      // segmentation; feature time). It locates the test object only when that is the one
+      // predicted; its best window is what the yaw vote then describes.
+      std::vector<float> yaw_query = signature.histograms.front();
+      if (options.localisation.enabled && observation.view != nullptr) {
+        const std::string& searched = catalog.objects[static_cast<size_t>(label.object)].id;
+        if (const std::optional<LocalisationOutcome> found =
+                LocaliseObject(*trained.descriptor, *trained.database, label.object, searched,
+                               *observation.view, options.localisation)) {
+          const bool right = static_cast<size_t>(label.object) == test.object;
+          row.loc = right && found->score.located ? 1 : 0;
+          row.winnr = right ? found->score.window_rank : 0;
+          row.winsz = right ? found->score.window_size : TrialRow::kNaN;
+          row.integrity = right ? found->score.integrity : TrialRow::kNaN;
+          row.t_feature_ms += found->ms;
+          if (found->top_window && options.localisation.yaw_from_window)
+            yaw_query = WindowSignatureFor(*trained.descriptor, *observation.view,
+                                           *found->top_window, searched);
+        }
+      }
 
       timer.Restart();
-      const TrainedDescriptor& trained = *condition.trained[d];
       const TrainingView& train_view = trained.views[label.object][label.view];
       Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
       for (const auto& p : observation.points.xyz) centroid += p;
       centroid /= static_cast<float>(observation.points.size());
-      const InitialPose initial =
+      InitialPose initial =
           EstimateInitialPose(options.pose.initial, train_view, label.histogram, centroid,
                               signature.frames, signature.frame_valid, best.query_histogram);
       const PoseModel& predicted_model = pose_models[label.object];
-      const RefineResult refined = RefinePose(observation.points, predicted_model,
-                                              initial.cam_from_model, options.pose.refine);
+      std::vector<Pose> starts;  // refined each; the best verified fit is kept
+      if (options.pose.initial == InitialPoseMethod::kScalingSeries) {
+        starts =
+            EstimateScalingSeries(observation.points.xyz, centroid, *models.fields[label.object],
+                                  options.pose.scaling_series, pose_seed)
+                .modes;
+      } else if (options.pose.initial == InitialPoseMethod::kYawVote) {
+        if (trained.descriptor->default_distance() != "intersection")
+          throw DescriptorError(
+              fmt::format("pose.initial yaw_vote needs a histogram-intersection descriptor (cch, "
+                          "xy_histogram), found {}",
+                          trained.descriptor->name()));
+        const YawPose yaw = EstimateYawPose(*trained.database, trained.views, label.object,
+                                            yaw_query, centroid, options.pose.yaw);
+        initial.cam_from_model = yaw.cam_from_model;
+        row.yaw_confidence = yaw.estimate.confidence;
+      }
+      if (starts.empty()) starts.push_back(initial.cam_from_model);
+      RefineResult refined;
+      Verification verification;
+      // Several starts (the series' modes) are told apart by the inlier fraction, computed at
+      // the verification distance even when verification is off.
+      VerifyOptions fit_options = options.verify;
+      fit_options.enabled = options.verify.enabled || starts.size() > 1;
+      for (size_t s = 0; s < starts.size(); ++s) {
+        RefineResult attempt =
+            RefinePose(observation.points, predicted_model, starts[s], options.pose.refine);
+        const Verification fit =
+            VerifyPose(observation.points, predicted_model, attempt.cam_from_model, fit_options);
+        if (s == 0 || fit.inlier_fraction > verification.inlier_fraction) {
+          refined = std::move(attempt);
+          verification = fit;
+        }
+      }
+      if (!options.verify.enabled && fit_options.enabled)
+        verification = VerifyPose(PointSet{}, predicted_model, Pose{}, options.verify);
       row.icp_iterations = refined.iterations;
       if (!refined.ok) {
         row.status = "refine_failed";
         row.message = refined.message;
       }
-      const Verification verification =
-          VerifyPose(observation.points, predicted_model, refined.cam_from_model, options.verify);
       row.inlier_fraction = verification.inlier_fraction;
       row.t_pose_ms = pose_search_ms + timer.ElapsedMs();
       if (!verification.accepted) {
@@ -316,18 +426,7 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
         rows.push_back(std::move(row));
         continue;
       }
-      const TrialScore score =
-          ScoreTrial(object.id, ranked, std::optional<Pose>(refined.cam_from_model),
-                     gt_cam_from_model, metric_models[test.object], options.metrics.success);
-      row.rank = score.rank;
-      row.correct = score.correct;
-      row.pose_ok = score.pose_ok;
-      if (score.errors) {
-        row.rot_err_deg = score.errors->rot_err_deg;
-        row.trans_err_mm = score.errors->trans_err_mm;
-        row.add_mm = score.errors->add_mm;
-        row.adds_mm = score.errors->adds_mm;
-      }
+      score(&row, ranked, refined.cam_from_model);
     } catch (const DescriptorError& e) {
       fail(e.what());
     } catch (const std::logic_error&) {
@@ -415,6 +514,7 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
   std::map<std::string, std::shared_ptr<const TrainedDescriptor>> trained_by_key;
   std::map<std::string, std::shared_ptr<const Matcher>> matcher_by_key;
   std::map<std::string, TrainedClassifier> classifier_by_key;
+  std::map<std::string, std::shared_ptr<const ScalingSeriesModels>> colour_models_by_key;
   TrainSettings train_settings;
   train_settings.threads = settings.threads;
   train_settings.cache_folder = settings.cache_folder;
@@ -428,6 +528,10 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
     std::vector<const DescriptorEntry*> missing;
     std::vector<std::string> missing_keys;
     for (const DescriptorEntry& entry : entries) {
+      if (entry.scaling_series != nullptr) {
+        keys.emplace_back();  // trains colour models below, not a database
+        continue;
+      }
       keys.push_back(TrainingKey(condition.experiment, catalog, entry));
       if (!trained_by_key.count(keys.back()) &&
           std::find(missing_keys.begin(), missing_keys.end(), keys.back()) == missing_keys.end()) {
@@ -443,6 +547,24 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
             std::make_shared<const TrainedDescriptor>(std::move(trained[i]));
     }
     for (size_t d = 0; d < descriptor_count; ++d) {
+      if (entries[d].scaling_series != nullptr) {
+        // Colour models depend on the row's options and what renders the training views.
+        const ExperimentOptions& o = condition.experiment.options;
+        const std::string key = entries[d].options.dump() + WriteOptions(o.train).dump() +
+                                WriteOptions(o.camera).dump() + WriteOptions(o.render).dump() +
+                                WriteOptions(o.lighting).dump() + std::to_string(o.seed);
+        auto& models = colour_models_by_key[key];
+        if (models == nullptr)
+          models = std::make_shared<const ScalingSeriesModels>(TrainScalingSeriesModels(
+              condition.experiment.options, catalog, *entries[d].scaling_series, settings.threads));
+        condition.trained.push_back(nullptr);
+        condition.matchers.push_back(nullptr);
+        condition.classifiers.push_back(nullptr);
+        condition.scaling_series.push_back(models);
+        result.train[c * descriptor_count + d] = models->info;
+        continue;
+      }
+      condition.scaling_series.push_back(nullptr);
       auto trained = trained_by_key.at(keys[d]);
       condition.trained.push_back(trained);
       result.train[c * descriptor_count + d] = trained->info;
@@ -472,15 +594,28 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
   }
 
   // Per object, built once and shared by every trial thread.
-  std::vector<PoseModel> pose_models;
-  std::vector<MetricModel> metric_models;
+  ObjectModels models;
   for (const ObjectModel& object : catalog.objects) {
-    pose_models.emplace_back(object, static_cast<size_t>(options.pose.model_points),
+    models.pose.emplace_back(object, static_cast<size_t>(options.pose.model_points),
                              DeriveSeed(options.seed, {"pose-model", object.id}));
-    metric_models.emplace_back(
+    models.metric.emplace_back(
         SubsamplePoints(object.mesh.positions,
                         static_cast<size_t>(options.metrics.max_model_points)),
         object.symmetry);
+  }
+  // Distance fields from the base options: a sweep of pose.scaling_series keys changes the
+  // search, not the fields (a larger swept initial epsilon reads the field's outside estimate).
+  bool needs_fields = false;
+  for (const ConditionState& condition : conditions) {
+    needs_fields |= condition.experiment.options.pose.initial == InitialPoseMethod::kScalingSeries;
+    for (const DescriptorEntry& entry : condition.experiment.descriptors)
+      needs_fields |= entry.scaling_series != nullptr;
+  }
+  if (needs_fields) {
+    Timer timer;
+    models.fields = BuildDistanceFields(models.pose, options.pose.scaling_series, settings.threads);
+    Log(LogLevel::kInfo, "scaling series: distance fields of {} objects in {:.2f} s",
+        models.fields.size(), timer.ElapsedSeconds());
   }
 
   if (journal) journal->Open();
@@ -532,9 +667,8 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
         observation.points = std::move(surface.points);
         observation.id = fmt::format("{}/test/{}", object.id, test.view);
         base.points = observation.points.size();
-        std::vector<TrialRow> rows =
-            RunDescriptors(condition, catalog, pose_models, metric_models, test, observation,
-                           surface.cam_from_model, base);
+        std::vector<TrialRow> rows = RunDescriptors(condition, catalog, models, test, observation,
+                                                    surface.cam_from_model, base);
         if (journal) journal->Record(base.trial, rows);
         case_rows[index] = std::move(rows);
         progress.Advance();
@@ -574,8 +708,8 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
                        fmt::format("{}/c{}/{}/test_{:04d}", settings.views_folder, test.condition,
                                    object.id, test.view));
       }
-      std::vector<TrialRow> rows = RunDescriptors(condition, catalog, pose_models, metric_models,
-                                                  test, observation, setup.cam_from_model, base);
+      std::vector<TrialRow> rows =
+          RunDescriptors(condition, catalog, models, test, observation, setup.cam_from_model, base);
       if (journal) journal->Record(base.trial, rows);
       case_rows[index] = std::move(rows);
       progress.Advance();

@@ -131,6 +131,7 @@ Observation TrainingObservation(const ExperimentOptions& options, const ObjectMo
                                 RenderedView* view, Cloud* cloud, Pose* cam_from_model) {
   Observation observation;
   observation.id = fmt::format("{}/train/{}", object.id, job.view);
+  observation.training_object = object.id;
   if (options.train.sampler == ViewSetOptions::Sampler::kSurface) {
     SurfaceView surface =
         MakeSurfaceView(object, options.train, options.seed, "train", static_cast<int>(job.view));
@@ -184,8 +185,11 @@ void FitDescriptors(const ExperimentOptions& options, const Catalog& catalog,
   for (size_t d : learners) {
     std::shared_ptr<const Descriptor> fitted = (*trained)[d].descriptor->Fit(pointers);
     EVALRUN_CHECK(fitted != nullptr, "a descriptor that learns from training fitted nothing");
+    // What was learned can be large (CCH: a palette per object); the log gets its start.
+    std::string learned = fitted->options().dump();
+    if (learned.size() > 200) learned = learned.substr(0, 200) + "...";
     Log(LogLevel::kInfo, "{}: fitted to {} training views: {}", fitted->name(), pointers.size(),
-        fitted->options().dump());
+        learned);
     (*trained)[d].descriptor = std::move(fitted);
     (*trained)[d].fitted = true;
   }

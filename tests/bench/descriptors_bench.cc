@@ -90,6 +90,8 @@ void BM_PclGrsd(benchmark::State& state, const std::string& object) {
 
 void RegisterAll() {
   for (const std::string& type : DescriptorNames()) {
+    // The image descriptors describe rendered views with fitted palettes: cch_bench.cc.
+    if (type == "cch" || type == "xy_histogram") continue;
     for (const char* object : kObjects) {
       benchmark::RegisterBenchmark((type + "/" + object).c_str(), BM_Describe, type,
                                    std::string(object))

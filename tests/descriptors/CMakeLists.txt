@@ -34,3 +34,6 @@ evalrun_test(vcsh_test SOURCES vcsh_test.cc
   DEPS evalrun_descriptors evalrun_descriptors_test_clouds evalrun_config evalrun_util)
 evalrun_benchmark(vcsh_bench SOURCES vcsh_bench.cc
   DEPS evalrun_descriptors evalrun_descriptors_test_clouds evalrun_util)
+
+# CCH, the X-Y histogram baseline and the window search (synthetic images only).
+evalrun_test(cch_test SOURCES cch_test.cc DEPS evalrun_descriptors evalrun_config evalrun_util)

@@ -248,7 +248,27 @@ TEST_P(DescriptorContract, OptionsRecreateTheSameDescriptor) {
             descriptor_->Compute(CachedView("cone_red")).histograms);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllDescriptors, DescriptorContract, ::testing::ValuesIn(DescriptorNames()),
+// Image descriptors (CCH and its X-Y histogram baseline, cch.h) describe Observation::view
+// with palettes fitted to training images: these cloud-only observations are not their input
+// (cch_test.cc holds their contract). Here they must only refuse such input cleanly.
+bool IsImageDescriptor(const std::string& type) { return type == "cch" || type == "xy_histogram"; }
+
+std::vector<std::string> CloudDescriptorNames() {
+  std::vector<std::string> names;
+  for (const std::string& name : DescriptorNames())
+    if (!IsImageDescriptor(name)) names.push_back(name);
+  return names;
+}
+
+TEST(ImageDescriptorContract, CloudOnlyObservationsAreDescriptorErrors) {
+  for (const std::string& name : DescriptorNames()) {
+    if (!IsImageDescriptor(name)) continue;
+    EXPECT_THROW(Create(name)->Compute(CachedView("cube_red")), DescriptorError) << name;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllDescriptors, DescriptorContract,
+                         ::testing::ValuesIn(CloudDescriptorNames()),
                          [](const ::testing::TestParamInfo<std::string>& param) {
                            return param.param;
                          });

@@ -27,22 +27,22 @@ std::string ErrorOf(const nlohmann::json& spec, const std::string& key_path) {
 
 TEST(Registry, NamesAreSorted) {
   EXPECT_EQ(DescriptorNames(),
-            (std::vector<std::string>{"c3hlac", "convosch", "cvfh", "esf", "grsd", "grsd2",
-                                      "ourcvfh", "vcsh", "vfh", "vosch"}));
+            (std::vector<std::string>{"c3hlac", "cch", "convosch", "cvfh", "esf", "grsd", "grsd2",
+                                      "ourcvfh", "vcsh", "vfh", "vosch", "xy_histogram"}));
 }
 
 TEST(Registry, UnknownTypeListsTheKnownOnes) {
   EXPECT_EQ(ErrorOf({{"type", "x"}}, "descriptors[1]"),
-            "exp.json: descriptors[1].type: expected one of c3hlac, convosch, cvfh, esf, grsd, "
-            "grsd2, ourcvfh, vcsh, vfh, vosch, "
+            "exp.json: descriptors[1].type: expected one of c3hlac, cch, convosch, cvfh, esf, "
+            "grsd, grsd2, ourcvfh, vcsh, vfh, vosch, xy_histogram, "
             "found \"x\"");
   EXPECT_EQ(ErrorOf({{"type", 3}}, "descriptors[0]"),
-            "exp.json: descriptors[0].type: expected one of c3hlac, convosch, cvfh, esf, grsd, "
-            "grsd2, ourcvfh, vcsh, vfh, vosch, "
+            "exp.json: descriptors[0].type: expected one of c3hlac, cch, convosch, cvfh, esf, "
+            "grsd, grsd2, ourcvfh, vcsh, vfh, vosch, xy_histogram, "
             "found 3");
   EXPECT_EQ(ErrorOf({{"radius", 0.1}}, "descriptors[2]"),
-            "exp.json: descriptors[2].type: missing; expected one of c3hlac, convosch, cvfh, esf, "
-            "grsd, grsd2, ourcvfh, vcsh, vfh, vosch");
+            "exp.json: descriptors[2].type: missing; expected one of c3hlac, cch, convosch, cvfh, "
+            "esf, grsd, grsd2, ourcvfh, vcsh, vfh, vosch, xy_histogram");
   EXPECT_EQ(ErrorOf("esf", "descriptors[3]"),
             "exp.json: descriptors[3]: expected an object, found \"esf\"");
 }

@@ -194,5 +194,29 @@ TEST(SymmetryTransformsTest, IdentityFirstAndEveryTransformKeepsTheOrigin) {
   EXPECT_THROW(SymmetryTransforms(Symmetry::Sphere(), 0.1), std::logic_error);
 }
 
+TEST(YawErrorTest, IsTheTurnAboutTheVerticalOnly) {
+  const Pose gt(Rot(40, Eigen::Vector3d(1, 2, 0.5)), Eigen::Vector3d(0.1, 0, 0.8));
+  // est = gt turned about the model's z by 30 degrees: the yaw error is 30 ...
+  const Pose yawed(gt.rotation * Rot(30, kZ), gt.translation);
+  EXPECT_NEAR(YawErrorDeg(yawed, gt), 30, 1e-9);
+  EXPECT_NEAR(YawErrorDeg(Pose(gt.rotation * Rot(-150, kZ), gt.translation), gt), 150, 1e-9);
+  // ... a tilt about the model's x is no yaw at all, and a yaw plus a tilt is the yaw.
+  EXPECT_NEAR(YawErrorDeg(Pose(gt.rotation * Rot(25, kX), gt.translation), gt), 0, 1e-9);
+  EXPECT_NEAR(YawErrorDeg(Pose(gt.rotation * Rot(20, kZ) * Rot(10, kX), gt.translation), gt), 20,
+              0.5);
+  EXPECT_NEAR(YawErrorDeg(gt, gt), 0, 1e-12);
+}
+
+TEST(YawErrorTest, SymmetriesAboutTheVerticalMakeEveryYawRight) {
+  const Pose gt(Rot(10, kY), Eigen::Vector3d(0, 0, 1));
+  const Pose yawed(gt.rotation * Rot(100, kZ), gt.translation);
+  EXPECT_EQ(YawErrorDeg(yawed, gt, Cylinder()), 0);
+  EXPECT_EQ(YawErrorDeg(yawed, gt, Symmetry::Sphere()), 0);
+  // A half turn about z (a box seen from its ends alike): 170 degrees off is 10 off.
+  const Symmetry half_turn = Symmetry::HalfTurnsAbout({kZ});
+  EXPECT_NEAR(YawErrorDeg(Pose(gt.rotation * Rot(170, kZ), gt.translation), gt, half_turn), 10,
+              1e-9);
+}
+
 }  // namespace
 }  // namespace evalrun

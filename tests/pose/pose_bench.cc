@@ -1,4 +1,4 @@
-// Cost of pose refinement and verification on one core.
+// Cost of pose refinement, verification and the Scaling Series search on one core.
 //   pose_bench [--benchmark_filter=Refine]
 // Model: a 10 x 6 x 4 cm box, 5000 surface points (PoseModel). Observed: the camera-facing half
 // of a denser sample at 0.7 m (about 3000 points; refinement uses 1000 of them). Refine args:
@@ -12,6 +12,7 @@
 #include "dataset/primitives.h"
 #include "geometry/test_shapes.h"
 #include "pose/estimate.h"
+#include "pose/scaling_series.h"
 
 namespace evalrun {
 namespace {
@@ -68,6 +69,31 @@ void BM_Verify(benchmark::State& state) {
   state.counters["points"] = static_cast<double>(observed.size());
 }
 BENCHMARK(BM_Verify)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// Scaling Series (scaling_series.h) on the same box view from its centroid, orientation
+// unknown, default options (1,500 particles x 17 weighings x 120 points); the distance field
+// it reads (4 mm cells, 10 cm margin) is built once per object per run.
+void BM_DistanceFieldBuild(benchmark::State& state) {
+  const PoseModel model(Box(), 5000, 1);
+  for (auto _ : state) benchmark::DoNotOptimize(DistanceField(model, 0.004, 0.1, 1));
+}
+BENCHMARK(BM_DistanceFieldBuild)->Unit(benchmark::kMillisecond);
+
+void BM_ScalingSeries(benchmark::State& state) {
+  const PoseModel model(Box(), 5000, 1);
+  const DistanceField field(model, 0.004, 0.1, 1);
+  const PointSet observed = View();
+  Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+  for (const Eigen::Vector3f& p : observed.xyz) centroid += p;
+  centroid /= static_cast<float>(observed.size());
+  ScalingSeriesResult result;
+  uint64_t seed = 0;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(result = EstimateScalingSeries(observed.xyz, centroid, field,
+                                                            ScalingSeriesOptions{}, ++seed));
+  state.counters["evaluations"] = static_cast<double>(result.evaluations);
+}
+BENCHMARK(BM_ScalingSeries)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace evalrun

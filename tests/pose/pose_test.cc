@@ -14,6 +14,7 @@
 #include "dataset/primitives.h"
 #include "geometry/test_shapes.h"
 #include "pose/estimate.h"
+#include "pose/scaling_series.h"
 #include "util/error.h"
 
 namespace evalrun {
@@ -387,6 +388,174 @@ TEST(VerifyTest, DisabledOrEmptyRecordsNothing) {
   const Verification empty = VerifyPose(PointSet(), model, kTruth, options);
   EXPECT_TRUE(std::isnan(empty.inlier_fraction));
   EXPECT_FALSE(empty.accepted);  // nothing explained cannot pass a threshold
+}
+
+// ---------------------------------------------------------------------------- Scaling Series
+
+// The paper's battery (section 4.1): a 20 x 4 x 10 cm box.
+ObjectModel Battery() { return MakeObject("battery", MakeBox(Eigen::Vector3d(0.20, 0.04, 0.10))); }
+
+// Rotation error of a box pose, modulo the box's own symmetries (the half turns about its axes).
+double BoxRotErrDeg(const Pose& estimate, const Pose& truth) {
+  double best = 180;
+  for (const Eigen::Vector3d& d : {Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(1, -1, -1),
+                                   Eigen::Vector3d(-1, 1, -1), Eigen::Vector3d(-1, -1, 1)}) {
+    const Eigen::Matrix3d symmetric = truth.rotation * d.asDiagonal();
+    best = std::min(best, RotationAngleBetween(estimate.rotation, symmetric) * 180 / M_PI);
+  }
+  return best;
+}
+
+Eigen::Vector3f Centroid(const PointSet& points) {
+  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+  for (const Eigen::Vector3f& p : points.xyz) sum += p;
+  return sum / static_cast<float>(points.size());
+}
+
+TEST(DistanceFieldTest, MatchesTheExactSurfaceDistanceWithinHalfACell) {
+  const PoseModel model(Box(), 20000, 3);
+  const double cell = 0.004;
+  const DistanceField field(model, cell, 0.05, 1);
+  EXPECT_NEAR(field.extent().x(), kBoxExtent.x(), 0.002);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-0.065f, 0.065f);  // inside the grid
+  double worst = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const Eigen::Vector3f p(u(rng), u(rng), u(rng));
+    const double exact = std::sqrt(model.index().NearestSquaredDistance(p.cast<double>()));
+    worst = std::max(worst, std::abs(field.Distance(p) - exact));
+  }
+  EXPECT_LT(worst, cell / 2);
+  // Far outside the grid it keeps growing like the distance (continuous, an upper estimate).
+  const Eigen::Vector3f far(0.5f, 0.f, 0.f);
+  const double exact_far = std::sqrt(model.index().NearestSquaredDistance(far.cast<double>()));
+  EXPECT_NEAR(field.Distance(far), exact_far, 0.01);
+  EXPECT_GE(field.Distance(far) + 1e-6, exact_far);
+}
+
+TEST(ScalingSeriesTest, ScheduleFollowsThePaper) {
+  const PoseModel battery(Battery(), 5000, 1);
+  const DistanceField field(battery, 0.004, 0.1, 1);
+  const ScalingSeriesSchedule schedule = MakeSchedule(ScalingSeriesOptions{}, field);
+  // Half the largest extent (10 cm) down to 3 cm in 16 iterations, as section 4.1.
+  ASSERT_EQ(schedule.epsilon.size(), 16u);
+  EXPECT_NEAR(schedule.epsilon.back(), 0.03, 1e-9);
+  EXPECT_NEAR(schedule.epsilon.front(), 0.1 * std::pow(0.3, 1.0 / 16), 0.002);
+  EXPECT_TRUE(std::is_sorted(schedule.epsilon.rbegin(), schedule.epsilon.rend()));
+  EXPECT_NEAR(schedule.position_radius, 0.5 * std::sqrt(0.2 * 0.2 + 0.04 * 0.04 + 0.1 * 0.1),
+              0.003);
+}
+
+// Unknown orientation, position from the centroid: the series then ICP land on the truth.
+TEST(ScalingSeriesTest, FindsTheBatteryPoseFromTheCentroidAlone) {
+  const ObjectModel object = Battery();
+  const PoseModel model(object, 5000, 1);
+  const DistanceField field(model, 0.004, 0.1, 1);
+  int good = 0;
+  const int kTrials = 4;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const Pose truth(Rot(40.0 + 70 * trial, Eigen::Vector3d(1, 0.3 * trial - 0.4, 0.7)),
+                     Eigen::Vector3d(0.05, -0.03, 0.6 + 0.1 * trial));
+    const PointSet view = PartialView(object, truth, 8000);
+    const ScalingSeriesResult series =
+        EstimateScalingSeries(view.xyz, Centroid(view), field, ScalingSeriesOptions{}, 11 + trial);
+    ASSERT_TRUE(series.ok);
+    EXPECT_GT(series.inlier_fraction, 0.95);
+    RefineOptions refine;
+    refine.max_correspondence_mm = 40;
+    refine.max_iterations = 60;
+    const RefineResult refined = RefinePose(view, model, series.cam_from_model, refine);
+    const double rot = BoxRotErrDeg(refined.cam_from_model, truth);
+    const double trans = TransErrMm(refined.cam_from_model, truth);
+    std::cout << "trial " << trial << ": series " << BoxRotErrDeg(series.cam_from_model, truth)
+              << " deg " << TransErrMm(series.cam_from_model, truth) << " mm, refined " << rot
+              << " deg " << trans << " mm, " << series.evaluations << " evaluations\n";
+    good += rot < 1 && trans < 2;
+  }
+  EXPECT_EQ(good, kTrials);
+}
+
+TEST(ScalingSeriesTest, SameSeedSamePose) {
+  const ObjectModel object = Battery();
+  const PoseModel model(object, 3000, 1);
+  const DistanceField field(model, 0.005, 0.1, 1);
+  const PointSet view = PartialView(object, kTruth, 4000);
+  ScalingSeriesOptions options;
+  options.particles = 300;
+  const ScalingSeriesResult a = EstimateScalingSeries(view.xyz, Centroid(view), field, options, 7);
+  const ScalingSeriesResult b = EstimateScalingSeries(view.xyz, Centroid(view), field, options, 7);
+  EXPECT_EQ(a.cam_from_model.ToMatrix(), b.cam_from_model.ToMatrix());
+  EXPECT_EQ(a.evaluations, b.evaluations);
+  const ScalingSeriesResult c = EstimateScalingSeries(view.xyz, Centroid(view), field, options, 8);
+  EXPECT_NE(a.cam_from_model.ToMatrix(), c.cam_from_model.ToMatrix());
+}
+
+// Validation (section 3.3): a look-alike of the wrong shape does not reach the inlier fraction
+// the right model does, so thresholding rejects it.
+TEST(ScalingSeriesTest, ValidationRejectsTheWrongModel) {
+  const ObjectModel battery = Battery();
+  const ObjectModel torus = Torus();
+  const PoseModel battery_model(battery, 5000, 1);
+  const DistanceField battery_field(battery_model, 0.004, 0.1, 1);
+  const PointSet torus_view = PartialView(torus, kTruth, 6000);
+  const PointSet battery_view = PartialView(battery, kTruth, 6000);
+  RefineOptions refine;
+  refine.max_correspondence_mm = 40;
+  VerifyOptions verify;
+  verify.min_inlier_fraction = 0.9;
+  auto validate = [&](const PointSet& view) {
+    const ScalingSeriesResult series =
+        EstimateScalingSeries(view.xyz, Centroid(view), battery_field, ScalingSeriesOptions{}, 3);
+    const RefineResult refined = RefinePose(view, battery_model, series.cam_from_model, refine);
+    return VerifyPose(view, battery_model, refined.cam_from_model, verify);
+  };
+  const Verification right = validate(battery_view);
+  const Verification wrong = validate(torus_view);
+  EXPECT_TRUE(right.accepted) << right.inlier_fraction;
+  EXPECT_FALSE(wrong.accepted) << wrong.inlier_fraction;
+}
+
+TEST(ScalingSeriesTest, ModesAreDistinctAndStartWithTheBest) {
+  const ObjectModel object = Battery();
+  const PoseModel model(object, 3000, 1);
+  const DistanceField field(model, 0.005, 0.1, 1);
+  const PointSet view = PartialView(object, kTruth, 4000);
+  ScalingSeriesOptions options;
+  options.modes = 4;
+  const ScalingSeriesResult result =
+      EstimateScalingSeries(view.xyz, Centroid(view), field, options, 21);
+  ASSERT_GE(result.modes.size(), 1u);
+  ASSERT_LE(result.modes.size(), 4u);
+  EXPECT_EQ(result.modes.front().ToMatrix(), result.cam_from_model.ToMatrix());
+  for (size_t a = 0; a < result.modes.size(); ++a)
+    for (size_t b = a + 1; b < result.modes.size(); ++b) {
+      const double angle =
+          RotationAngleBetween(result.modes[a].rotation, result.modes[b].rotation) * 180 / M_PI;
+      // Where each mode puts the model's bounding-box centre (what the particles sample).
+      const Eigen::Vector3d centre = field.centre().cast<double>();
+      const double apart_mm =
+          ((result.modes[a] * centre) - (result.modes[b] * centre)).norm() * 1000;
+      EXPECT_TRUE(angle >= 15 - 1e-3 || apart_mm >= 15 - 1e-3)
+          << a << " " << b << ": " << angle << " deg, " << apart_mm << " mm";
+    }
+  options.modes = 1;
+  EXPECT_EQ(EstimateScalingSeries(view.xyz, Centroid(view), field, options, 21).modes.size(), 1u);
+}
+
+TEST(ScalingSeriesTest, EmptyObservationIsNotOk) {
+  const PoseModel model(Box(), 1000, 1);
+  const DistanceField field(model, 0.005, 0.05, 1);
+  EXPECT_FALSE(EstimateScalingSeries({}, Eigen::Vector3f(0, 0, 1), field, {}, 1).ok);
+}
+
+TEST(ScalingSeriesTest, CheckRejectsBadSchedules) {
+  ScalingSeriesOptions options;
+  options.initial_epsilon_mm = 10;  // below the final 30
+  EXPECT_THROW(options.Check(), OptionError);
+  options = ScalingSeriesOptions{};
+  options.samples_per_particle = options.particles + 1;
+  EXPECT_THROW(options.Check(), OptionError);
+  EXPECT_NO_THROW(ScalingSeriesOptions{}.Check());
 }
 
 // ---------------------------------------------------------------------------- options

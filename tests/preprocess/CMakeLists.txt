@@ -17,7 +17,8 @@ target_link_libraries(evalrun_preprocess_test_scenes PUBLIC evalrun_preprocess e
                       evalrun_dataset evalrun_geometry)
 
 evalrun_test(preprocess_test
-  SOURCES filters_test.cc mls_test.cc normals_test.cc pipeline_test.cc segmentation_test.cc
+  SOURCES colour_segmentation_test.cc filters_test.cc mls_test.cc normals_test.cc pipeline_test.cc
+          segmentation_test.cc
   DEPS evalrun_preprocess evalrun_preprocess_test_scenes evalrun_render_test_objects
        evalrun_config evalrun_util Threads::Threads)
 

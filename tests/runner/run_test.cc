@@ -92,6 +92,12 @@ void ExpectSameRow(const TrialRow& a, const TrialRow& b) {
   EXPECT_EQ(a.pose_ok, b.pose_ok);
   EXPECT_SAME_DOUBLE(a.inlier_fraction, b.inlier_fraction);
   EXPECT_EQ(a.icp_iterations, b.icp_iterations);
+  EXPECT_SAME_DOUBLE(a.yaw_err_deg, b.yaw_err_deg);
+  EXPECT_SAME_DOUBLE(a.yaw_confidence, b.yaw_confidence);
+  EXPECT_EQ(a.loc, b.loc);
+  EXPECT_EQ(a.winnr, b.winnr);
+  EXPECT_SAME_DOUBLE(a.winsz, b.winsz);
+  EXPECT_SAME_DOUBLE(a.integrity, b.integrity);
   EXPECT_SAME_DOUBLE(a.t_render_ms, b.t_render_ms);
   EXPECT_SAME_DOUBLE(a.t_preprocess_ms, b.t_preprocess_ms);
   EXPECT_SAME_DOUBLE(a.t_feature_ms, b.t_feature_ms);
@@ -125,6 +131,12 @@ TrialRow AwkwardRow(int64_t trial, const std::string& descriptor, std::vector<js
   r.pose_ok = true;
   r.inlier_fraction = kNaN;
   r.icp_iterations = 17;
+  r.yaw_err_deg = 1.0 / 7.0;
+  r.yaw_confidence = std::numeric_limits<double>::infinity();  // a one-mode yaw vote
+  r.loc = 1;
+  r.winnr = 2;
+  r.winsz = 0.047972222222222215;
+  r.integrity = kNaN;
   r.t_render_ms = 3.14159265358979;
   r.t_preprocess_ms = 0;
   r.t_feature_ms = 1e-7;
@@ -469,6 +481,60 @@ TEST(MakeSummaryTest, HandComputedRatesAndMedians) {
   EXPECT_EQ(row.at("train").at("seconds"), 1.5);
   EXPECT_EQ(row.at("train").at("from_cache"), true);
   EXPECT_DOUBLE_EQ(row.at("inlier_fraction").at("median").get<double>(), 0.1);
+}
+
+TEST(MakeSummaryTest, LocalisationAndYawStatistics) {
+  std::vector<TrialRow> rows;
+  for (int i = 0; i < 4; ++i) rows.push_back(Trial(i, "cch", {}, true, true, 5, 5, 5));
+  // Localised 3 of 4 (the last not searched at all), yaw errors 10, 20, 40, 170 (mirrored).
+  const int loc[4] = {1, 1, 0, -1};
+  const double yaw[4] = {10, 20, 40, 170};
+  for (int i = 0; i < 4; ++i) {
+    rows[i].loc = loc[i];
+    rows[i].winnr = loc[i] == 1 ? i + 1 : 0;
+    rows[i].winsz = loc[i] == 1 ? 0.02 * (i + 1) : kNaN;
+    rows[i].integrity = loc[i] == 1 ? 0.8 : kNaN;
+    rows[i].yaw_err_deg = yaw[i];
+  }
+  const json summary = MakeSummary(Plan({}, {"cch"}, 1), rows);
+  const json& row = RowOf(summary, "cch", json::object());
+  EXPECT_EQ(row.at("localisation").at("n"), 3);
+  EXPECT_DOUBLE_EQ(row.at("localisation").at("loc_rate").get<double>(), 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(row.at("localisation").at("winnr").at("mean").get<double>(), 1.5);
+  EXPECT_DOUBLE_EQ(row.at("localisation").at("winsz").at("mean").get<double>(), 0.03);
+  EXPECT_DOUBLE_EQ(row.at("yaw_err_deg").at("mean").get<double>(), 60.0);
+  EXPECT_DOUBLE_EQ(row.at("yaw_within_30_rate").get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(row.at("yaw_mirror_rate").get<double>(), 0.25);
+  // A row without any search has no localisation block.
+  rows = {Trial(0, "esf", {}, true, true, 1, 1, 1)};
+  EXPECT_FALSE(RowOf(MakeSummary(Plan({}, {"esf"}, 1), rows), "esf", json::object())
+                   .contains("localisation"));
+}
+
+TEST(MakeSummaryTest, ByObjectAddsTheObjectAsTheLastAxis) {
+  const std::vector<SweepAxis> sweep = {Axis("sigma_mm", {0, 3})};
+  std::vector<TrialRow> rows = {Trial(0, "esf", {0}, true, true, 1, 1, 1),
+                                Trial(1, "esf", {0}, false, false, 1, 1, 1),
+                                Trial(2, "esf", {3}, true, true, 1, 1, 1)};
+  rows[1].object = "sphere_red";
+  SummaryPlan plan = Plan(sweep, {"esf"}, 1);
+  TrainInfo a, b;
+  a.views = 10;
+  b.views = 20;
+  plan.train = {a, b};
+  const json summary = MakeSummaryByObject(plan, rows);
+  ASSERT_EQ(summary.at("sweep").size(), 2u);
+  EXPECT_EQ(summary.at("sweep")[1].at("key"), "object");
+  EXPECT_EQ(summary.at("sweep")[1].at("values"), json({"cube_green", "sphere_red"}));
+  const json& cube0 = RowOf(summary, "esf", {{"sigma_mm", 0}, {"object", "cube_green"}});
+  EXPECT_EQ(cube0.at("n_trials"), 1);
+  EXPECT_DOUBLE_EQ(cube0.at("recognition_rate").get<double>(), 1.0);
+  const json& sphere0 = RowOf(summary, "esf", {{"sigma_mm", 0}, {"object", "sphere_red"}});
+  EXPECT_DOUBLE_EQ(sphere0.at("recognition_rate").get<double>(), 0.0);
+  // Training infos follow their condition.
+  EXPECT_EQ(
+      RowOf(summary, "esf", {{"sigma_mm", 3}, {"object", "cube_green"}}).at("train").at("views"),
+      20);
 }
 
 TEST(MakeSummaryTest, GroundTruthAsPredictionScoresFullMarks) {

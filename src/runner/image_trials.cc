@@ -1,0 +1,136 @@
+#include "runner/image_trials.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+#include "config/check.h"
+#include "descriptors/cch.h"
+#include "descriptors/xy_histogram.h"
+#include "util/timer.h"
+
+namespace evalrun {
+namespace {
+
+// The database entries of `object`, in view order.
+std::vector<size_t> EntriesOf(const Database& database, int32_t object) {
+  std::vector<size_t> entries;
+  for (size_t e = 0; e < database.size(); ++e)
+    if (database.label(e).object == object) entries.push_back(e);
+  return entries;
+}
+
+}  // namespace
+
+void LocalisationOptions::Check() const {
+  search.Check();
+  CheckRange("min_integrity", min_integrity, 0, 1);
+  CheckRange("references", references, 0, 1e6);
+}
+
+std::optional<LocalisationOutcome> LocaliseObject(const Descriptor& descriptor,
+                                                  const Database& database, int32_t object,
+                                                  const std::string& object_id,
+                                                  const RenderedView& view,
+                                                  const LocalisationOptions& options) {
+  const CchModel* cch = CchModelOf(descriptor);
+  const XyHistogramModel* xy = XyHistogramModelOf(descriptor);
+  if (cch == nullptr && xy == nullptr) return std::nullopt;
+  const std::optional<size_t> palette =
+      cch != nullptr ? cch->ObjectIndex(object_id) : xy->palettes().ObjectIndex(object_id);
+  if (!palette) throw DescriptorError("no palette was fitted for " + object_id);
+  const std::vector<size_t> entries = EntriesOf(database, object);
+  if (entries.empty())
+    throw DescriptorError("no training view of " + object_id + " to search with");
+  const size_t wanted = options.references == 0
+                            ? entries.size()
+                            : std::min(entries.size(), static_cast<size_t>(options.references));
+  std::vector<std::vector<float>> references;
+  for (size_t k = 0; k < wanted; ++k) {
+    const Bins bins = database.histogram(entries[k * entries.size() / wanted]);
+    references.emplace_back(bins.data, bins.data + bins.size);
+  }
+  Timer timer;
+  const RgbImageView image = ImageOf(view);
+  const CchSearchResult result =
+      cch != nullptr ? SearchCch(*cch, *palette, image, references, options.search)
+                     : SearchXyHistogram(*xy, *palette, image, references, options.search);
+  LocalisationOutcome outcome;
+  outcome.score = ScoreLocalisation(result.candidates, view.mask, view.width(), view.height(),
+                                    options.min_integrity);
+  if (!result.candidates.empty()) outcome.top_window = result.candidates.front().window;
+  outcome.ms = timer.ElapsedMs();
+  return outcome;
+}
+
+std::vector<float> WindowSignatureFor(const Descriptor& descriptor, const RenderedView& view,
+                                      const PixelRect& window, const std::string& object_id) {
+  const CchModel* cch = CchModelOf(descriptor);
+  const XyHistogramModel* xy = XyHistogramModelOf(descriptor);
+  if (cch == nullptr && xy == nullptr)
+    throw DescriptorError("only cch and xy_histogram describe image windows");
+  const CchModel& palettes = cch != nullptr ? *cch : xy->palettes();
+  const std::optional<size_t> object = palettes.ObjectIndex(object_id);
+  if (!object) throw DescriptorError("no palette was fitted for " + object_id);
+  const RgbImageView image = ImageOf(view);
+  const std::vector<float> block = cch != nullptr ? cch->WindowQueryBlock(image, window, *object)
+                                                  : xy->WindowQueryBlock(image, window, *object);
+  const size_t size = cch != nullptr ? cch->block_size() : xy->block_size();
+  const size_t objects = cch != nullptr ? cch->objects() : xy->objects();
+  std::vector<float> signature(size * objects, 0.f);
+  std::copy(block.begin(), block.end(),
+            signature.begin() + static_cast<std::ptrdiff_t>(*object * size));
+  return signature;
+}
+
+double CameraYaw(const Pose& cam_from_model) {
+  const Eigen::Vector3d centre = cam_from_model.Inverse().translation;
+  return std::atan2(centre.y(), centre.x());
+}
+
+Pose TurnedToYaw(const Pose& cam_from_model, double from, double to) {
+  // A camera turned by d about the model's z sees the model turned by -d.
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(from - to, Eigen::Vector3d::UnitZ()).matrix();
+  return Pose(cam_from_model.rotation * turn, cam_from_model.translation);
+}
+
+YawPose EstimateYawPose(const Database& database,
+                        const std::vector<std::vector<TrainingView>>& views, int32_t object,
+                        const std::vector<float>& query,
+                        const Eigen::Vector3f& observed_centroid_cam,
+                        const YawVoteOptions& options) {
+  const std::vector<size_t> entries = EntriesOf(database, object);
+  if (entries.empty()) throw DescriptorError("yaw vote: the object has no training entry");
+  std::vector<double> match, yaw;
+  size_t best = entries.front();
+  double best_match = -1;
+  for (size_t e : entries) {
+    const Bins bins = database.histogram(e);
+    if (bins.size != query.size())
+      throw DescriptorError("yaw vote: the query and the database differ in size");
+    const double mu = HistogramIntersection(query.data(), bins.data, bins.size);
+    const TrainingView& view = views[static_cast<size_t>(object)][database.label(e).view];
+    match.push_back(mu);
+    yaw.push_back(CameraYaw(view.cam_from_model));
+    if (mu > best_match) {
+      best_match = mu;
+      best = e;
+    }
+  }
+  YawPose result;
+  result.estimate = EstimateYaw(match, yaw, options);
+  if (std::isnan(result.estimate.confidence))
+    throw DescriptorError("yaw vote: every training view matches equally (no estimate)");
+  const TrainingView& base = views[static_cast<size_t>(object)][database.label(best).view];
+  const Pose turned = TurnedToYaw(base.cam_from_model, CameraYaw(base.cam_from_model),
+                                  result.estimate.best.yaw_rad);
+  // The visible centroid of the base view, in the model frame, onto the observed centroid.
+  const Eigen::Vector3d centroid_model =
+      base.cam_from_model.Inverse() * base.centroid_cam.cast<double>();
+  result.cam_from_model = Pose(
+      turned.rotation, observed_centroid_cam.cast<double>() - turned.rotation * centroid_model);
+  return result;
+}
+
+}  // namespace evalrun

@@ -1,0 +1,266 @@
+#include "runner/scaling_series_pipeline.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+
+#include <fmt/format.h>
+
+#include "config/check.h"
+#include "runner/experiment.h"
+#include "util/error.h"
+#include "util/log.h"
+#include "util/parallel.h"
+#include "util/random.h"
+#include "util/timer.h"
+
+namespace evalrun {
+
+RefineOptions ScalingSeriesPipelineOptions::DefaultRefine() {
+  RefineOptions refine;
+  refine.max_correspondence_mm = 40;
+  refine.max_iterations = 60;
+  return refine;
+}
+
+VerifyOptions ScalingSeriesPipelineOptions::DefaultValidation() {
+  VerifyOptions validation;
+  validation.inlier_distance_mm = 10;
+  validation.min_inlier_fraction = 0.8;
+  return validation;
+}
+
+void ScalingSeriesPipelineOptions::Check() const {
+  CheckRange("training_views", training_views, 1, 1e6);
+  CheckRange("candidates", candidates, 1, 1000);
+  CheckRange("min_points", min_points, 3, 1e8);
+  CheckRange("min_depth_support", min_depth_support, 0, 1);
+  CheckPositive("depth_tolerance_mm", depth_tolerance_mm);
+  segmentation.Check();
+  refine.Check();
+  validation.Check();
+}
+
+ScalingSeriesModels TrainScalingSeriesModels(const ExperimentOptions& experiment,
+                                             const Catalog& catalog,
+                                             const ScalingSeriesPipelineOptions& options,
+                                             int threads) {
+  // LoadExperiment refuses the sampler surface for this pipeline, naming the config.
+  EVALRUN_CHECK(experiment.train.sampler != ViewSetOptions::Sampler::kSurface,
+                "scaling_series colour models need rendered training views");
+  Timer timer;
+  struct Job {
+    size_t object;
+    ViewPoint view_point;
+  };
+  std::vector<Job> jobs;
+  for (size_t o = 0; o < catalog.objects.size(); ++o) {
+    Rng rng = MakeRng(experiment.seed, {"views", "train", catalog.objects[o].id});
+    const std::vector<ViewPoint> views = experiment.train.Generate(rng);
+    const size_t wanted = std::min(views.size(), static_cast<size_t>(options.training_views));
+    for (size_t k = 0; k < wanted; ++k) jobs.push_back({o, views[k * views.size() / wanted]});
+  }
+  // Per-object foreground histograms; the background of object o is every other object's
+  // foreground, so each view's pixels are counted once and spread afterwards.
+  const size_t objects = catalog.objects.size();
+  std::vector<ColourModel> own(objects, ColourModel(options.segmentation));
+  std::vector<std::mutex> locks(objects);
+  std::atomic<size_t> next{0};
+  ParallelFor(static_cast<size_t>(ResolveThreadCount(threads)), threads, [&](size_t, int) {
+    std::unique_ptr<Renderer> renderer;
+    RenderedView view;
+    for (size_t n = next.fetch_add(1); n < jobs.size(); n = next.fetch_add(1)) {
+      if (renderer == nullptr)
+        renderer = CreateOsmesaRenderer(experiment.camera, experiment.render);
+      const ObjectModel& object = catalog.objects[jobs[n].object];
+      renderer->Render(object, CamFromModelForView(jobs[n].view_point), experiment.lighting, &view);
+      std::lock_guard<std::mutex> lock(locks[jobs[n].object]);
+      for (int y = view.y_begin; y < view.y_end; ++y)
+        for (int x = view.x_begin; x < view.x_end; ++x) {
+          const size_t i = static_cast<size_t>(y) * view.width() + x;
+          if (view.mask[i] != 0)
+            own[jobs[n].object].AddForeground(
+                {view.rgb[3 * i], view.rgb[3 * i + 1], view.rgb[3 * i + 2]});
+        }
+    }
+  });
+  ScalingSeriesModels models;
+  models.colour.assign(objects, ColourModel(options.segmentation));
+  for (size_t o = 0; o < objects; ++o) models.colour[o].Merge(own[o], /*as_foreground=*/true);
+  for (size_t o = 0; o < objects; ++o)
+    for (size_t other = 0; other < objects; ++other)
+      if (other != o) models.colour[o].Merge(own[other], /*as_foreground=*/false);
+  models.info.views = jobs.size();
+  models.info.seconds = timer.ElapsedSeconds();
+  Log(LogLevel::kInfo,
+      "scaling_series: colour models of {} objects from {} training images in {:.2f} s", objects,
+      jobs.size(), models.info.seconds);
+  return models;
+}
+
+std::vector<std::unique_ptr<const DistanceField>> BuildDistanceFields(
+    const std::vector<PoseModel>& models, const ScalingSeriesOptions& options, int threads) {
+  std::vector<std::unique_ptr<const DistanceField>> fields;
+  for (const PoseModel& model : models) {
+    // The grid reaches past the model by the first surface width, so every distance the first
+    // iteration compares with epsilon is a grid value (beyond it, an upper estimate).
+    Eigen::Vector3f lo = Eigen::Vector3f::Zero(), hi = Eigen::Vector3f::Zero();
+    if (!model.empty()) {
+      lo = hi = model.points().front();
+      for (const Eigen::Vector3f& p : model.points()) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+    }
+    const double auto_initial = 0.5 * static_cast<double>((hi - lo).maxCoeff());
+    const double initial =
+        options.initial_epsilon_mm > 0 ? options.initial_epsilon_mm * 1e-3 : auto_initial;
+    const double margin = std::max({initial, options.final_epsilon_mm * 1e-3, 0.02});
+    fields.push_back(std::make_unique<const DistanceField>(model, options.field_cell_mm * 1e-3,
+                                                           margin, threads));
+  }
+  return fields;
+}
+
+namespace {
+
+struct Candidate {
+  PointSet points;
+  Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+};
+
+// The depth points under each of the `count` largest components, camera frame.
+std::vector<Candidate> Candidates(const ColourSegmentation& segmentation, const RenderedView& view,
+                                  int count, int min_points) {
+  const int components = std::min(count, static_cast<int>(segmentation.component_pixels.size()));
+  std::vector<Candidate> candidates(static_cast<size_t>(components));
+  const Intrinsics& k = view.intrinsics;
+  for (int y = 0; y < view.height(); ++y)
+    for (int x = 0; x < view.width(); ++x) {
+      const size_t i = static_cast<size_t>(y) * view.width() + x;
+      const int32_t label = segmentation.labels[i];
+      const float z = view.depth[i];
+      if (label == 0 || label > components || !(z > 0)) continue;
+      const Eigen::Vector3f p(static_cast<float>((x - k.cx) / k.fx) * z,
+                              static_cast<float>((y - k.cy) / k.fy) * z, z);
+      candidates[static_cast<size_t>(label - 1)].points.xyz.push_back(p);
+    }
+  std::vector<Candidate> kept;
+  for (Candidate& c : candidates) {
+    if (c.points.size() < static_cast<size_t>(min_points)) continue;
+    for (const Eigen::Vector3f& p : c.points.xyz) c.centroid += p;
+    c.centroid /= static_cast<float>(c.points.size());
+    kept.push_back(std::move(c));
+  }
+  return kept;
+}
+
+struct ClassResult {
+  size_t object = 0;
+  bool found = false;  // some candidate had enough points
+  Pose cam_from_model;
+  Verification verification;
+  DepthSupport support;
+  bool accepted = false;
+  double score = -1;  // inlier fraction x depth support: what ranks candidates and classes
+  int icp_iterations = 0;
+  size_t points = 0;
+};
+
+}  // namespace
+
+PipelineOutcome RunScalingSeriesPipeline(
+    const ScalingSeriesPipelineOptions& options, const ScalingSeriesOptions& search,
+    const ScalingSeriesModels& models, const std::vector<PoseModel>& pose_models,
+    const std::vector<std::unique_ptr<const DistanceField>>& fields, const RenderedView& view,
+    size_t true_object, uint64_t seed) {
+  PipelineOutcome outcome;
+  std::vector<size_t> classes;
+  if (options.known_object)
+    classes.push_back(true_object);
+  else
+    for (size_t o = 0; o < models.colour.size(); ++o) classes.push_back(o);
+
+  std::vector<uint8_t> valid(view.depth.size());
+  for (size_t i = 0; i < valid.size(); ++i) valid[i] = view.depth[i] > 0 ? 1 : 0;
+  std::vector<ClassResult> results;
+  for (size_t object : classes) {
+    Timer timer;
+    const ColourSegmentation segmentation =
+        SegmentByColour(view.rgb, view.width(), view.height(), models.colour[object], valid);
+    const std::vector<Candidate> candidates =
+        Candidates(segmentation, view, options.candidates, options.min_points);
+    outcome.segment_ms += timer.ElapsedMs();
+    timer.Restart();
+    ClassResult best;
+    best.object = object;
+    for (size_t c = 0; c < candidates.size(); ++c) {
+      const Candidate& candidate = candidates[c];
+      const ScalingSeriesResult series =
+          EstimateScalingSeries(candidate.points.xyz, candidate.centroid, *fields[object], search,
+                                DeriveSeed(seed, {pose_models[object].id(), std::to_string(c)}));
+      // ICP from each mode of the series; the one the model fits best stands for the candidate.
+      RefineResult refined;
+      Verification verification;
+      for (size_t m = 0; m < series.modes.size(); ++m) {
+        RefineResult attempt =
+            RefinePose(candidate.points, pose_models[object], series.modes[m], options.refine);
+        const Verification fit = VerifyPose(candidate.points, pose_models[object],
+                                            attempt.cam_from_model, options.validation);
+        if (m == 0 || fit.inlier_fraction > verification.inlier_fraction) {
+          refined = std::move(attempt);
+          verification = fit;
+        }
+      }
+      const DepthSupport support =
+          DepthConsistency(view.depth, view.intrinsics, pose_models[object], refined.cam_from_model,
+                           options.depth_tolerance_mm * 1e-3);
+      const double support_fraction = std::isnan(support.fraction) ? 0 : support.fraction;
+      const double score =
+          verification.inlier_fraction * (options.min_depth_support > 0 ? support_fraction : 1.0);
+      // The candidate the model explains best (ties: the larger, which comes first).
+      if (!best.found || score > best.score) {
+        best.found = true;
+        best.cam_from_model = refined.cam_from_model;
+        best.verification = verification;
+        best.support = support;
+        best.accepted = verification.accepted && support_fraction >= options.min_depth_support;
+        best.score = score;
+        best.icp_iterations = refined.iterations;
+        best.points = candidate.points.size();
+      }
+    }
+    outcome.pose_ms += timer.ElapsedMs();
+    results.push_back(best);
+  }
+  // Accepted classes first, each group by inlier fraction.
+  std::stable_sort(results.begin(), results.end(), [](const ClassResult& a, const ClassResult& b) {
+    if (a.found != b.found) return a.found;
+    if (a.accepted != b.accepted) return a.accepted;
+    return a.score > b.score;
+  });
+  for (const ClassResult& r : results)
+    if (r.found) outcome.ranked.push_back(r.object);
+  if (outcome.ranked.empty()) {
+    outcome.message = fmt::format(
+        "no foreground component of at least {} depth points matches the colour model{}",
+        options.min_points, options.known_object ? "" : " of any class");
+    return outcome;
+  }
+  const ClassResult& top = results.front();
+  outcome.cam_from_model = top.cam_from_model;
+  outcome.inlier_fraction = top.verification.inlier_fraction;
+  outcome.depth_support = top.support.fraction;
+  outcome.accepted = top.accepted;
+  outcome.icp_iterations = top.icp_iterations;
+  outcome.points = top.points;
+  if (!outcome.accepted)
+    outcome.message =
+        fmt::format("validation: inlier fraction {:.3f} (min {}), depth support {:.3f} (min {})",
+                    outcome.inlier_fraction, options.validation.min_inlier_fraction,
+                    outcome.depth_support, options.min_depth_support);
+  return outcome;
+}
+
+}  // namespace evalrun
