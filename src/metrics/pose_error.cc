@@ -74,6 +74,12 @@ double YawErrorDeg(const Pose& est_cam_from_model, const Pose& gt_cam_from_model
   for (const Eigen::Matrix3d& s : WithIdentity(symmetry.rotations)) {
     // Twist about z of a unit quaternion (w, x, y, z): 2 atan2(z, w).
     const Eigen::Quaterniond q(s.transpose() * relative);
+    // w^2 + z^2 = cos^2(swing / 2): past a 90-degree swing of the vertical (the object on its
+    // side or upside down) the twist is ill-conditioned, and no yaw makes the pose right.
+    if (q.w() * q.w() + q.z() * q.z() < 0.5) {
+      best = std::min(best, M_PI);
+      continue;
+    }
     double twist = std::abs(2 * std::atan2(q.z(), q.w()));
     if (twist > M_PI) twist = 2 * M_PI - twist;
     best = std::min(best, twist);

@@ -54,7 +54,9 @@ double TranslationErrorMm(const Pose& est_cam_from_model, const Pose& gt_cam_fro
 // the swing-twist decomposition (the twist about z), minimised over the symmetries' listed
 // rotations. The measure of methods that estimate only the turn of an object about the
 // vertical (Ekvall, Hoffmann and Kragic, IROS 2003, section V: CCH pose from 70 training
-// yaws). A symmetry about z (continuous, or a sphere) makes every yaw right: 0.
+// yaws). A symmetry about z (continuous, or a sphere) makes every yaw right: 0. An estimate
+// whose vertical is more than 90 degrees off the truth's (on its side, upside down) scores
+// 180: no turn about the vertical repairs it.
 double YawErrorDeg(const Pose& est_cam_from_model, const Pose& gt_cam_from_model,
                    const Symmetry& symmetry = Symmetry::None());
 

@@ -3,6 +3,9 @@
 #include <cmath>
 #include <random>
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 #include "config/check.h"
 #include "perturb/view_utils.h"
 
@@ -10,10 +13,14 @@ namespace evalrun {
 
 void BackgroundOptions::Check() const {
   if (cell_px.size() != 2 || cell_px[0] < 1 || cell_px[0] > cell_px[1] || cell_px[1] > 4096)
-    throw OptionError("cell_px", "expected [min, max] with 1 <= min <= max <= 4096");
+    throw OptionError("cell_px", fmt::format("expected [min, max] with 1 <= min <= max <= 4096, "
+                                             "found [{}]",
+                                             fmt::join(cell_px, ", ")));
   if (brightness.size() != 2 || brightness[0] < 0 || brightness[0] > brightness[1] ||
       brightness[1] > 1)
-    throw OptionError("brightness", "expected [min, max] with 0 <= min <= max <= 1");
+    throw OptionError("brightness", fmt::format("expected [min, max] with 0 <= min <= max <= 1, "
+                                                "found [{}]",
+                                                fmt::join(brightness, ", ")));
 }
 
 void Background::Apply(RenderedView* view, PerturbationRecord* record, Rng& rng) const {

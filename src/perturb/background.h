@@ -6,8 +6,9 @@
 
 namespace evalrun {
 
-// `background`: a cluttered backdrop behind the object in the colour image: every pixel without
-// depth (what the renderer leaves empty) takes the colour of its cell in a grid of random
+// `background`: a cluttered backdrop behind the object in the colour image: every pixel with
+// neither depth nor the object's mask (what the renderer leaves empty; a depth dropout on the
+// object keeps its colour) takes the colour of its cell in a grid of random
 // colour blocks, each cell `cell_px` (drawn per view within the range) square with a random
 // offset. For image descriptors (CCH, Ekvall et al. 2003, searched cluttered scenes); depth,
 // mask and rectangle are unchanged, so cloud pipelines see the same points. Colours are

@@ -6,6 +6,9 @@
 
 #include <Eigen/Geometry>
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 #include "config/check.h"
 #include "perturb/view_utils.h"
 
@@ -17,8 +20,9 @@ namespace {
 
 void CheckInterval(const char* key, const std::vector<double>& range, double min, double max) {
   if (range.size() != 2 || range[0] > range[1] || range[0] < min || range[1] > max)
-    throw OptionError(key, "expected [min, max] with " + std::to_string(min) +
-                               " <= min <= max <= " + std::to_string(max));
+    throw OptionError(
+        key, fmt::format("expected [min, max] with {} <= min <= max <= {}, found [{}]", min, max,
+                         fmt::join(range, ", ")));
 }
 
 // One distractor in the camera frame: a sphere (radius) or a box (half extents, rotation).
@@ -109,7 +113,7 @@ void Clutter::Apply(RenderedView* view, PerturbationRecord* record, Rng& rng) co
   std::vector<Distractor> distractors(static_cast<size_t>(options_.count));
   std::uniform_real_distribution<double> unit(0, 1);
   std::normal_distribution<double> normal;
-  std::vector<std::array<double, 8>> draws(distractors.size());
+  std::vector<std::array<double, 10>> draws(distractors.size());
   for (auto& d : draws)
     for (double& value : d) value = unit(rng);
   std::vector<Eigen::Quaterniond> turns;
@@ -148,12 +152,14 @@ void Clutter::Apply(RenderedView* view, PerturbationRecord* record, Rng& rng) co
     const double reach = lerp(options_.offset, u[4]) * object_radius_px + radius_px;
     const double px = cx + reach * std::cos(angle), py = cy + reach * std::sin(angle);
     s.centre = Eigen::Vector3d((px - k.cx) / k.fx * z, (py - k.cy) / k.fy * z, z);
-    const double jitter = options_.color_jitter * (2 * u[5] - 1);
+    const double channel_draws[3] = {u[5], u[8], u[9]};
     for (int c = 0; c < 3; ++c)
-      s.colour[c] = std::clamp(options_.color[c] * (1 + jitter), 0.0, 255.0);
+      s.colour[c] = std::clamp(
+          options_.color[c] * (1 + options_.color_jitter * (2 * channel_draws[c] - 1)), 0.0, 255.0);
   }
 
   size_t drawn = 0, hidden = 0;
+  std::vector<bool> painted(view->depth.size(), false);  // a pixel counts once in "pixels"
   PixelRect rect = perturb_internal::RectOf(*view);
   for (const Distractor& s : distractors) {
     // The distractor's image footprint: its bounding sphere's projection, generously.
@@ -182,7 +188,8 @@ void Clutter::Apply(RenderedView* view, PerturbationRecord* record, Rng& rng) co
               static_cast<uint8_t>(std::lround(std::min(255.0, s.colour[c] * shade)));
         if (view->mask[i] != 0) ++hidden;
         view->mask[i] = 0;
-        ++drawn;
+        if (!painted[i]) ++drawn;
+        painted[i] = true;
         rect = perturb_internal::Union(rect, PixelRect{x, x + 1, y, y + 1});
       }
   }

@@ -13,7 +13,9 @@ namespace evalrun {
 // the object's own colour, its blue plastic bags, which colour segmentation cannot tell from
 // the object and geometric validation must reject). Each distractor is placed at a random
 // angle around the object's image centre, `offset` object radii plus its own radius away
-// (so at offset >= 1 it touches the object at most), at the object's median depth plus a
+// (measured from the mask centroid with the bounding box's half diagonal as the object's radius,
+// so offset >= 1 mostly keeps them apart; a distractor in front may still hide some of the
+// object, which the record says), at the object's median depth plus a
 // uniform draw from depth_offset_m, and ray-cast exactly (sphere or oriented box), shaded
 // Lambertian under a light at the camera with `ambient`.
 //   depth: the distractor's depth where it is nearer than what is there (z-test), also on
@@ -30,7 +32,7 @@ struct ClutterOptions {
   std::vector<double> offset{1.1, 2.0};    // [min, max] in object image radii
   std::vector<double> depth_offset_m{-0.05, 0.10};
   std::array<uint8_t, 3> color{40, 60, 200};
-  double color_jitter = 0.1;  // relative, per channel, uniform
+  double color_jitter = 0.1;  // relative, uniform, drawn per channel
   double ambient = 0.35;
 
   template <class V>

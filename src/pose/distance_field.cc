@@ -35,7 +35,7 @@ DistanceField::DistanceField(const PoseModel& model, double cell, double margin,
 
   // One row of nodes along x per task. Neighbouring nodes are `cell` apart, so the previous
   // node's distance plus one cell bounds the next one's: the bound prunes the tree search to a
-  // small neighbourhood of the answer, and the result stays exact.
+  // small neighbourhood of the answer, and the result stays exact (up to float rounding).
   const size_t rows = static_cast<size_t>(size_.y()) * size_.z();
   ParallelFor(rows, threads, [&](size_t row, int) {
     const int y = static_cast<int>(row % size_.y());
@@ -60,8 +60,8 @@ float DistanceField::Distance(const Eigen::Vector3f& model_point) const {
   Eigen::Vector3f clamped = grid;
   for (int a = 0; a < 3; ++a) {
     const float top = static_cast<float>(size_[a] - 1);
-    if (!(grid[a] >= 0)) {  // also NaN: clamp to the first node
-      outside += grid[a] < 0 ? grid[a] * grid[a] : 0;
+    if (!(grid[a] >= 0)) {  // below the grid, or NaN (infinitely far; off the fast path)
+      outside += grid[a] < 0 ? grid[a] * grid[a] : std::numeric_limits<float>::infinity();
       clamped[a] = 0;
     } else if (grid[a] > top) {
       outside += (grid[a] - top) * (grid[a] - top);

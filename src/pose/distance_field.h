@@ -26,7 +26,7 @@ class DistanceField {
   // interpolated between nodes (exact at nodes; the interpolation error is below half a cell
   // and vanishes away from the surface, where the distance is nearly linear). Outside the
   // grid: the value at the nearest grid point plus the distance to the grid, a close upper
-  // estimate that keeps the function continuous.
+  // estimate that keeps the function continuous. A non-finite point is infinitely far.
   float Distance(const Eigen::Vector3f& model_point) const;
 
   double cell() const { return cell_; }

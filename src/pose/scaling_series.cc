@@ -117,10 +117,14 @@ ScalingSeriesSchedule MakeSchedule(const ScalingSeriesOptions& options,
   if (iterations == 0)
     iterations = std::max(
         1, static_cast<int>(std::lround(13.3 * std::log(initial_epsilon / final_epsilon))));
-  // Geometric annealing: each iteration narrows epsilon by the same factor, ending on target.
-  for (int n = 1; n <= iterations; ++n)
-    schedule.epsilon.push_back(initial_epsilon * std::pow(final_epsilon / initial_epsilon,
-                                                          static_cast<double>(n) / iterations));
+  // Geometric annealing from the initial width (the first iteration) to the target (the
+  // last): each step narrows epsilon by the same factor, as the paper's "10 cm ... in a total
+  // of 16 iterations shrunk to 3 cm".
+  for (int n = 0; n < iterations; ++n)
+    schedule.epsilon.push_back(
+        iterations == 1 ? final_epsilon
+                        : initial_epsilon * std::pow(final_epsilon / initial_epsilon,
+                                                     static_cast<double>(n) / (iterations - 1)));
   schedule.position_radius = options.position_radius_mm > 0 ? options.position_radius_mm * 1e-3
                                                             : static_cast<double>(field.radius());
   return schedule;
@@ -179,13 +183,17 @@ ScalingSeriesResult EstimateScalingSeries(const std::vector<Eigen::Vector3f>& ob
     inliers.resize(proposal.size());
     truncated.resize(proposal.size());
     double best = -1e300;
+    size_t best_index = 0;
     for (size_t i = 0; i < proposal.size(); ++i) {
       const Particle& p = proposal[i];
       inliers[i] = CountInliers(points, field, p.rotation, p.centre - p.rotation * model_centre,
                                 epsilon, &truncated[i]);
       const double r = static_cast<double>(inliers[i]) / static_cast<double>(points.size());
       log_weight[i] = -(r - options.likelihood_mean) * (r - options.likelihood_mean) / two_sigma_sq;
-      best = std::max(best, log_weight[i]);
+      if (log_weight[i] > best || (log_weight[i] == best && truncated[i] < truncated[best_index])) {
+        best = log_weight[i];
+        best_index = i;
+      }
     }
     result.evaluations += proposal.size();
     if (!prune) return;
@@ -208,8 +216,11 @@ ScalingSeriesResult EstimateScalingSeries(const std::vector<Eigen::Vector3f>& ob
     }
     std::stable_sort(chosen.begin(), chosen.end(),
                      [](const auto& a, const auto& b) { return a.second > b.second; });
-    survivors.clear();
-    for (const auto& [index, copies] : chosen) survivors.push_back(proposal[index]);
+    // The best particle leads the survivors whatever the resampling drew: with many near-ties
+    // a systematic draw can step over it.
+    survivors.assign(1, proposal[best_index]);
+    for (const auto& [index, copies] : chosen)
+      if (index != best_index) survivors.push_back(proposal[index]);
   };
   // Even-density cover of the survivors: M samples in each one's neighbourhood, the first
   // sample being the survivor itself (so the best pose found so far is never lost).

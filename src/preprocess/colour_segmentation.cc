@@ -231,8 +231,10 @@ ColourSegmentation SegmentByColour(const std::vector<uint8_t>& rgb, int width, i
       for (int x = 0; x < w; ++x) {
         const size_t node = static_cast<size_t>(y) * w + x;
         const size_t i = static_cast<size_t>(y + y_lo) * width + (x + x_lo);
-        // Black: reachable from the source in the residual graph, the foreground side.
-        out.mask[i] = colour[node] == boost::black_color ? 255 : 0;
+        // Black: reachable from the source in the residual graph, the foreground side. A pixel
+        // without a surface stays background whatever its neighbours pull.
+        const bool has_surface = valid.empty() || valid[i] != 0;
+        out.mask[i] = has_surface && colour[node] == boost::black_color ? 255 : 0;
       }
   }
 

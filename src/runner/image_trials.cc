@@ -59,7 +59,11 @@ std::optional<LocalisationOutcome> LocaliseObject(const Descriptor& descriptor,
   LocalisationOutcome outcome;
   outcome.score = ScoreLocalisation(result.candidates, view.mask, view.width(), view.height(),
                                     options.min_integrity);
-  if (!result.candidates.empty()) outcome.top_window = result.candidates.front().window;
+  if (!result.candidates.empty()) {
+    const CchCandidate& best = result.candidates.front();
+    outcome.top_window = best.window;
+    outcome.peak_window = result.votes.WindowAt(best.peak_row, best.peak_col);
+  }
   outcome.ms = timer.ElapsedMs();
   return outcome;
 }
@@ -125,11 +129,11 @@ YawPose EstimateYawPose(const Database& database,
   const TrainingView& base = views[static_cast<size_t>(object)][database.label(best).view];
   const Pose turned = TurnedToYaw(base.cam_from_model, CameraYaw(base.cam_from_model),
                                   result.estimate.best.yaw_rad);
-  // The visible centroid of the base view, in the model frame, onto the observed centroid.
-  const Eigen::Vector3d centroid_model =
-      base.cam_from_model.Inverse() * base.centroid_cam.cast<double>();
-  result.cam_from_model = Pose(
-      turned.rotation, observed_centroid_cam.cast<double>() - turned.rotation * centroid_model);
+  // The turned camera sees the turned object as the base camera saw the base one, visible
+  // centroid included (at base.centroid_cam): shift that onto the observed centroid.
+  result.cam_from_model =
+      Pose(turned.rotation, base.cam_from_model.translation +
+                                (observed_centroid_cam - base.centroid_cam).cast<double>());
   return result;
 }
 

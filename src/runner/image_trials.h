@@ -24,7 +24,9 @@
 namespace evalrun {
 
 // The experiment's "localisation" block: for descriptor rows that can search an image (cch,
-// xy_histogram), each test view's true object is searched for and the candidate windows scored.
+// xy_histogram), each test view's true object is searched for and the candidate windows scored
+// (the paper's Table I searches every object in every image). Rows that failed before the
+// search (no object points, a descriptor error) keep loc -1 and stay out of the rate.
 struct LocalisationOptions {
   bool enabled = false;
   CchSearchOptions search;
@@ -34,9 +36,12 @@ struct LocalisationOptions {
   // Training signatures of the object used as references (evenly strided over its views);
   // the paper used one or two (front and back). 0: all.
   int references = 8;
-  // The yaw vote describes the best window (the paper: pose after segmentation by the search)
-  // or, when false, the object's mask pixels (segmentation given).
-  bool yaw_from_window = true;
+  // What pose.initial "yaw_vote" describes: the best candidate's peak window (the window
+  // position that voted highest, before growing), its grown window (more of the object, more
+  // background), or the object's mask pixels (segmentation given). On configs/cch_yaw.json:
+  // mean yaw error 14.4 / 27.1 / 4.2 degrees (the paper: 14 after its search).
+  enum class YawQuery { kPeakWindow, kGrownWindow, kMask };
+  YawQuery yaw_query = YawQuery::kPeakWindow;
 
   template <class V>
   void VisitFields(V& v) {
@@ -48,16 +53,20 @@ struct LocalisationOptions {
       "a window contains the object when it holds this share of the object's pixels");
     v("references", references,
       "training views of the object whose histograms vote (evenly strided; 0: all)");
-    v("yaw_from_window", yaw_from_window,
-      "pose.initial yaw_vote describes the best window found (the paper); false: the object's "
-      "mask pixels");
+    v("yaw_query", yaw_query,
+      "what pose.initial yaw_vote describes: the best candidate's peak window, its grown window, "
+      "or the object's mask pixels",
+      {{"peak_window", YawQuery::kPeakWindow},
+       {"grown_window", YawQuery::kGrownWindow},
+       {"mask", YawQuery::kMask}});
   }
   void Check() const;
 };
 
 struct LocalisationOutcome {
-  LocalisationScore score;              // against the view's mask
-  std::optional<PixelRect> top_window;  // the best candidate, if any
+  LocalisationScore score;  // against the view's mask
+  // The best candidate's grown window and the window at its peak, if there is a candidate.
+  std::optional<PixelRect> top_window, peak_window;
   double ms = 0;
 };
 
@@ -93,9 +102,10 @@ struct YawPose {
 
 // The yaw vote (the CCH paper, section IV-C) over the training views of `object`: mu_i is the
 // histogram intersection of `query` with each view's entry, alpha_i its camera yaw. The pose is
-// the best-matching view's, turned to the estimated yaw, with its visible centroid put on
-// `observed_centroid_cam`. Throws DescriptorError when the object has no training entry or the
-// match values are all equal (no estimate).
+// the best-matching view's, turned to the estimated yaw (the camera turned about the model's
+// vertical sees the turned object as before, so its visible centroid keeps its camera-frame
+// place), then shifted to put that centroid on `observed_centroid_cam`. Throws DescriptorError when
+// the object has no training entry or the match values are all equal (no estimate).
 YawPose EstimateYawPose(const Database& database,
                         const std::vector<std::vector<TrainingView>>& views, int32_t object,
                         const std::vector<float>& query,

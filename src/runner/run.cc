@@ -346,24 +346,37 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
       const EntryLabel& label = matcher.database().label(best.entry);
       row.predicted_object = ranked.front();
       const TrainedDescriptor& trained = *condition.trained[d];
-      // The window search for the predicted object over the whole image (the CCH paper's
-      // segmentation; feature time). It locates the test object only when that is the one
-      // predicted; its best window is what the yaw vote then describes.
+      // The window search over the whole image (the CCH paper's segmentation; feature time).
+      // Table I scores the search for the test object; the yaw vote describes a window of the
+      // object predicted, which is the same search when the prediction is right.
       std::vector<float> yaw_query = signature.histograms.front();
       if (options.localisation.enabled && observation.view != nullptr) {
-        const std::string& searched = catalog.objects[static_cast<size_t>(label.object)].id;
-        if (const std::optional<LocalisationOutcome> found =
-                LocaliseObject(*trained.descriptor, *trained.database, label.object, searched,
-                               *observation.view, options.localisation)) {
-          const bool right = static_cast<size_t>(label.object) == test.object;
-          row.loc = right && found->score.located ? 1 : 0;
-          row.winnr = right ? found->score.window_rank : 0;
-          row.winsz = right ? found->score.window_size : TrialRow::kNaN;
-          row.integrity = right ? found->score.integrity : TrialRow::kNaN;
-          row.t_feature_ms += found->ms;
-          if (found->top_window && options.localisation.yaw_from_window)
-            yaw_query = WindowSignatureFor(*trained.descriptor, *observation.view,
-                                           *found->top_window, searched);
+        const std::optional<LocalisationOutcome> truth = LocaliseObject(
+            *trained.descriptor, *trained.database, static_cast<int32_t>(test.object), object.id,
+            *observation.view, options.localisation);
+        if (truth) {
+          row.loc = truth->score.located ? 1 : 0;
+          row.winnr = truth->score.window_rank;
+          row.winsz = truth->score.window_size;
+          row.integrity = truth->score.integrity;
+          row.t_feature_ms += truth->ms;
+        }
+        using YawQuery = LocalisationOptions::YawQuery;
+        if (truth && options.pose.initial == InitialPoseMethod::kYawVote &&
+            options.localisation.yaw_query != YawQuery::kMask) {
+          const std::string& predicted = catalog.objects[static_cast<size_t>(label.object)].id;
+          std::optional<LocalisationOutcome> search = truth;
+          if (static_cast<size_t>(label.object) != test.object) {
+            search = LocaliseObject(*trained.descriptor, *trained.database, label.object, predicted,
+                                    *observation.view, options.localisation);
+            row.t_feature_ms += search->ms;
+          }
+          const std::optional<PixelRect>& window =
+              options.localisation.yaw_query == YawQuery::kPeakWindow ? search->peak_window
+                                                                      : search->top_window;
+          if (window)
+            yaw_query =
+                WindowSignatureFor(*trained.descriptor, *observation.view, *window, predicted);
         }
       }
 
@@ -610,10 +623,17 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
     needs_fields |= condition.experiment.options.pose.initial == InitialPoseMethod::kScalingSeries;
     for (const DescriptorEntry& entry : condition.experiment.descriptors)
       needs_fields |= entry.scaling_series != nullptr;
+    if (condition.experiment.options.pose.scaling_series.field_cell_mm !=
+        options.pose.scaling_series.field_cell_mm)
+      throw InputError(experiment.config_path +
+                       ": sweep: expected pose.scaling_series.field_cell_mm to stay the same in "
+                       "every condition (the distance fields are built once per run), found " +
+                       ConditionLabel(options.sweep, condition.values));
   }
   if (needs_fields) {
     Timer timer;
-    models.fields = BuildDistanceFields(models.pose, options.pose.scaling_series, settings.threads);
+    models.fields = BuildDistanceFields(models.pose, options.pose.scaling_series, settings.threads,
+                                        experiment.config_path);
     Log(LogLevel::kInfo, "scaling series: distance fields of {} objects in {:.2f} s",
         models.fields.size(), timer.ElapsedSeconds());
   }

@@ -100,7 +100,8 @@ ScalingSeriesModels TrainScalingSeriesModels(const ExperimentOptions& experiment
 }
 
 std::vector<std::unique_ptr<const DistanceField>> BuildDistanceFields(
-    const std::vector<PoseModel>& models, const ScalingSeriesOptions& options, int threads) {
+    const std::vector<PoseModel>& models, const ScalingSeriesOptions& options, int threads,
+    const std::string& config_path) {
   std::vector<std::unique_ptr<const DistanceField>> fields;
   for (const PoseModel& model : models) {
     // The grid reaches past the model by the first surface width, so every distance the first
@@ -117,6 +118,14 @@ std::vector<std::unique_ptr<const DistanceField>> BuildDistanceFields(
     const double initial =
         options.initial_epsilon_mm > 0 ? options.initial_epsilon_mm * 1e-3 : auto_initial;
     const double margin = std::max({initial, options.final_epsilon_mm * 1e-3, 0.02});
+    const double cell = options.field_cell_mm * 1e-3;
+    double nodes = 1;
+    for (int a = 0; a < 3; ++a) nodes *= std::ceil((hi[a] - lo[a] + 2 * margin) / cell) + 1;
+    if (nodes > kMaxFieldNodes)
+      throw InputError(fmt::format(
+          "{}: pose.scaling_series.field_cell_mm: expected a distance grid of at most {:.0f} "
+          "nodes, found {:.3g} for {} ({} mm cells, {:.0f} mm margin from the initial epsilon)",
+          config_path, kMaxFieldNodes, nodes, model.id(), options.field_cell_mm, margin * 1000));
     fields.push_back(std::make_unique<const DistanceField>(model, options.field_cell_mm * 1e-3,
                                                            margin, threads));
   }
@@ -201,13 +210,16 @@ PipelineOutcome RunScalingSeriesPipeline(
           EstimateScalingSeries(candidate.points.xyz, candidate.centroid, *fields[object], search,
                                 DeriveSeed(seed, {pose_models[object].id(), std::to_string(c)}));
       // ICP from each mode of the series; the one the model fits best stands for the candidate.
+      // The fit is measured even with validation off: it ranks modes, candidates and classes.
+      VerifyOptions fit_options = options.validation;
+      fit_options.enabled = true;
       RefineResult refined;
       Verification verification;
       for (size_t m = 0; m < series.modes.size(); ++m) {
         RefineResult attempt =
             RefinePose(candidate.points, pose_models[object], series.modes[m], options.refine);
-        const Verification fit = VerifyPose(candidate.points, pose_models[object],
-                                            attempt.cam_from_model, options.validation);
+        const Verification fit =
+            VerifyPose(candidate.points, pose_models[object], attempt.cam_from_model, fit_options);
         if (m == 0 || fit.inlier_fraction > verification.inlier_fraction) {
           refined = std::move(attempt);
           verification = fit;
@@ -225,7 +237,8 @@ PipelineOutcome RunScalingSeriesPipeline(
         best.cam_from_model = refined.cam_from_model;
         best.verification = verification;
         best.support = support;
-        best.accepted = verification.accepted && support_fraction >= options.min_depth_support;
+        best.accepted = (!options.validation.enabled || verification.accepted) &&
+                        support_fraction >= options.min_depth_support;
         best.score = score;
         best.icp_iterations = refined.iterations;
         best.points = candidate.points.size();

@@ -91,9 +91,13 @@ ScalingSeriesModels TrainScalingSeriesModels(const ExperimentOptions& experiment
                                              const ScalingSeriesPipelineOptions& options,
                                              int threads);
 
-// Per object, the distance fields the search needs (built once, shared read-only).
+// Per object, the distance fields the search needs (built once, shared read-only). Throws
+// InputError naming `config_path` and pose.scaling_series.field_cell_mm when a grid would
+// exceed kMaxFieldNodes nodes.
+inline constexpr double kMaxFieldNodes = 2e8;
 std::vector<std::unique_ptr<const DistanceField>> BuildDistanceFields(
-    const std::vector<PoseModel>& models, const ScalingSeriesOptions& options, int threads);
+    const std::vector<PoseModel>& models, const ScalingSeriesOptions& options, int threads,
+    const std::string& config_path);
 
 struct PipelineOutcome {
   std::vector<size_t> ranked;  // catalog indices, best first (empty: nothing found)

@@ -205,6 +205,10 @@ TEST(YawErrorTest, IsTheTurnAboutTheVerticalOnly) {
   EXPECT_NEAR(YawErrorDeg(Pose(gt.rotation * Rot(20, kZ) * Rot(10, kX), gt.translation), gt), 20,
               0.5);
   EXPECT_NEAR(YawErrorDeg(gt, gt), 0, 1e-12);
+  // Upside down (a half turn about the model's x, any yaw): as wrong as a yaw can be.
+  for (double yaw : {0.0, 40.0, 170.0})
+    EXPECT_EQ(YawErrorDeg(Pose(gt.rotation * Rot(180, kX) * Rot(yaw, kZ), gt.translation), gt),
+              180);
 }
 
 TEST(YawErrorTest, SymmetriesAboutTheVerticalMakeEveryYawRight) {

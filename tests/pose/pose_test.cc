@@ -431,6 +431,8 @@ TEST(DistanceFieldTest, MatchesTheExactSurfaceDistanceWithinHalfACell) {
   const double exact_far = std::sqrt(model.index().NearestSquaredDistance(far.cast<double>()));
   EXPECT_NEAR(field.Distance(far), exact_far, 0.01);
   EXPECT_GE(field.Distance(far) + 1e-6, exact_far);
+  EXPECT_EQ(field.Distance(Eigen::Vector3f(0, std::nanf(""), 0)),
+            std::numeric_limits<float>::infinity());
 }
 
 TEST(ScalingSeriesTest, ScheduleFollowsThePaper) {
@@ -440,7 +442,7 @@ TEST(ScalingSeriesTest, ScheduleFollowsThePaper) {
   // Half the largest extent (10 cm) down to 3 cm in 16 iterations, as section 4.1.
   ASSERT_EQ(schedule.epsilon.size(), 16u);
   EXPECT_NEAR(schedule.epsilon.back(), 0.03, 1e-9);
-  EXPECT_NEAR(schedule.epsilon.front(), 0.1 * std::pow(0.3, 1.0 / 16), 0.002);
+  EXPECT_NEAR(schedule.epsilon.front(), 0.1, 0.002);
   EXPECT_TRUE(std::is_sorted(schedule.epsilon.rbegin(), schedule.epsilon.rend()));
   EXPECT_NEAR(schedule.position_radius, 0.5 * std::sqrt(0.2 * 0.2 + 0.04 * 0.04 + 0.1 * 0.1),
               0.003);

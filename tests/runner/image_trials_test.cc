@@ -55,7 +55,7 @@ TEST_F(CchRunTest, WindowSearchAndYawVoteFillTheirColumns) {
     "perturb": [{"type": "background"}],
     "descriptors": [{"type": "cch", "colors": 16}, {"type": "esf"}],
     "pose": {"initial": "yaw_vote", "refine": {"method": "none"}},
-    "localisation": {"enabled": true, "yaw_from_window": false}})";
+    "localisation": {"enabled": true, "yaw_query": "mask"}})";
   const Experiment experiment = LoadExperiment(config.string(), {});
   const Catalog catalog = LoadCatalog(experiment.dataset_path, experiment.options.objects);
   RunSettings settings;

@@ -56,7 +56,7 @@ struct Fixture {
     models = TrainScalingSeriesModels(experiment, Objects(), options, 1);
     for (const ObjectModel& object : Objects().objects)
       pose_models.emplace_back(object, 5000, DeriveSeed(1, {"pose-model", object.id}));
-    fields = BuildDistanceFields(pose_models, search, 1);
+    fields = BuildDistanceFields(pose_models, search, 1, "test.json");
     renderer = CreateOsmesaRenderer(experiment.camera, experiment.render);
   }
   RenderedView Render(size_t object, const Pose& cam_from_model) {
@@ -146,6 +146,19 @@ TEST(ScalingSeriesPipelineTest, ObjectNotInTheImageIsAFailureWithAMessage) {
   EXPECT_FALSE(outcome.cam_from_model.has_value());
   EXPECT_TRUE(outcome.ranked.empty());
   EXPECT_NE(outcome.message.find("no foreground component"), std::string::npos);
+}
+
+TEST(ScalingSeriesPipelineTest, AnOversizedDistanceGridIsABadInputNotAnOutOfMemory) {
+  ScalingSeriesOptions search;
+  search.field_cell_mm = 0.1;  // a 0.4 x 0.24 x 0.3 m grid at 0.1 mm: 3e10 nodes
+  try {
+    BuildDistanceFields(Shared().pose_models, search, 1, "big.json");
+    ADD_FAILURE() << "built";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("big.json: pose.scaling_series.field_cell_mm: expected"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(ScalingSeriesPipelineTest, WholeObjectObservationsAreRefusedAtLoad) {
