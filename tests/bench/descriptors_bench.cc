@@ -21,13 +21,7 @@ namespace {
 const char* const kObjects[] = {"cube_red", "sphere_red", "cylinder_red", "torus_red"};
 
 const Observation& View(const std::string& object_id) {
-  static std::map<std::string, Observation>* cache = new std::map<std::string, Observation>;
-  auto it = cache->find(object_id);
-  if (it == cache->end()) {
-    it = cache->emplace(object_id, RenderObservation(object_id, ViewPoint{0.5, 0.6, 1.15, 0.0}))
-             .first;
-  }
-  return it->second;
+  return CachedObservation(object_id, ViewPoint{0.5, 0.6, 1.15, 0.0});
 }
 
 void BM_Describe(benchmark::State& state, const std::string& type, const std::string& object) {

@@ -35,10 +35,7 @@ std::unique_ptr<Descriptor> Create(const std::string& type) {
 const ViewPoint kView{0.5, 0.6, 1.15, 0.0};
 
 const Observation& CachedView(const std::string& object_id) {
-  static std::map<std::string, Observation>* cache = new std::map<std::string, Observation>;
-  auto it = cache->find(object_id);
-  if (it == cache->end()) it = cache->emplace(object_id, RenderObservation(object_id, kView)).first;
-  return it->second;
+  return CachedObservation(object_id, kView);
 }
 
 // How far a translated copy may drift, relative L1: only a sample, point or voxel sitting on a

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <numeric>
+#include <tuple>
 
 #include "dataset/catalog.h"
 #include "preprocess/backproject.h"
@@ -26,6 +28,15 @@ const ObjectModel& FindObject(const std::string& object_id) {
   static const Catalog* ycb = new Catalog(LoadCatalog(
       std::string(EVALRUN_SOURCE_DIR) + "/datasets/ycb.json", {"cracker_box", "mustard_bottle"}));
   return ycb->Find(object_id);
+}
+
+const Observation& CachedObservation(const std::string& object_id, const ViewPoint& view) {
+  using Key = std::tuple<std::string, double, double, double, double>;
+  static std::map<Key, Observation>* cache = new std::map<Key, Observation>;
+  const Key key{object_id, view.azimuth, view.elevation, view.distance, view.roll};
+  auto it = cache->find(key);
+  if (it == cache->end()) it = cache->emplace(key, RenderObservation(object_id, view)).first;
+  return it->second;
 }
 
 Observation RenderObservation(const std::string& object_id, const ViewPoint& view,

@@ -26,6 +26,11 @@ const ObjectModel& FindObject(const std::string& object_id);
 Observation RenderObservation(const std::string& object_id, const ViewPoint& view,
                               double normal_radius = 0.01);
 
+// RenderObservation(object_id, view), rendered once per (object, view) and kept for the
+// process (tests and benchmarks describe the same views many times). Not thread-safe: fill the
+// cache from one thread before sharing the references.
+const Observation& CachedObservation(const std::string& object_id, const ViewPoint& view);
+
 // The observation moved rigidly: points, normals and viewpoint (x -> motion * x).
 Observation Transformed(const Observation& observation, const Pose& motion);
 

@@ -19,13 +19,7 @@ namespace {
 const char* const kObjects[] = {"cube_red", "sphere_green", "torus_purple", "mustard_bottle"};
 
 const Observation& View(const std::string& object_id) {
-  static std::map<std::string, Observation>* cache = new std::map<std::string, Observation>;
-  auto it = cache->find(object_id);
-  if (it == cache->end()) {
-    it = cache->emplace(object_id, RenderObservation(object_id, ViewPoint{0.5, 0.6, 1.15, 0.0}))
-             .first;
-  }
-  return it->second;
+  return CachedObservation(object_id, ViewPoint{0.5, 0.6, 1.15, 0.0});
 }
 
 void BM_Vcsh(benchmark::State& state, const std::string& object, VcshAlphaReference reference) {

@@ -21,10 +21,7 @@ namespace {
 const ViewPoint kView{0.5, 0.6, 1.15, 0.0};
 
 const Observation& CachedView(const std::string& object_id) {
-  static std::map<std::string, Observation>* cache = new std::map<std::string, Observation>;
-  auto it = cache->find(object_id);
-  if (it == cache->end()) it = cache->emplace(object_id, RenderObservation(object_id, kView)).first;
-  return it->second;
+  return CachedObservation(object_id, kView);
 }
 
 Document TestDocument() {

@@ -20,12 +20,7 @@ namespace evalrun::descriptors_testing {
 namespace {
 
 const Observation& View(const std::string& object_id) {
-  static std::map<std::string, Observation>* cache = new std::map<std::string, Observation>;
-  auto it = cache->find(object_id);
-  if (it == cache->end())
-    it = cache->emplace(object_id, RenderObservation(object_id, ViewPoint{0.5, 0.6, 0.75, 0.0}))
-             .first;
-  return it->second;
+  return CachedObservation(object_id, ViewPoint{0.5, 0.6, 0.75, 0.0});
 }
 
 void BM_Describe(benchmark::State& state, const nlohmann::json& spec, const std::string& object) {
