@@ -22,11 +22,13 @@
 #include "perturb/perturbation.h"
 #include "preprocess/view_io.h"
 #include "render/renderer.h"
+#include "report/bop_export.h"
 #include "report/catalog_report.h"
 #include "report/check.h"
 #include "report/compare.h"
 #include "report/manifest.h"
 #include "report/run_report.h"
+#include "report/scene_pictures.h"
 #include "report/summary_tables.h"
 #include "runner/catalog_run.h"
 #include "runner/experiment.h"
@@ -144,6 +146,8 @@ int RunTrials(const RunArguments& args, const Experiment& experiment, const Cata
   summary["config_hash"] = experiment.hash;
   summary["shard"] = fmt::format("{}/{}", settings.shard_index + 1, settings.shard_count);
   WriteRunFiles(folder, result.rows, options.sweep, summary, options.output.plots);
+  WriteBopResults(folder, experiment, catalog, result.rows);
+  WriteScenePictures(folder, experiment, catalog, result.rows);
   nlohmann::json manifest = MakeManifest(experiment, context);
   manifest["shard"] = summary["shard"];
   manifest["test_cases"] = result.test_cases;
@@ -344,6 +348,12 @@ int Merge(const std::vector<std::string>& folders, const std::string& out, bool 
     for (size_t t = 0; t < plan.train.size() && t < shard_plan.train.size(); ++t)
       if (plan.train[t].views == 0) plan.train[t] = shard_plan.train[t];
     std::vector<TrialRow> shard_rows = ReadTrialsCsv(folders[i] + "/trials.csv", plan.sweep);
+    const std::string detections_path = folders[i] + "/" + kDetectionsFile;
+    if (std::filesystem::exists(detections_path))
+      for (TrialRow& row : ReadTrialsCsv(detections_path, plan.sweep)) {
+        row.detection = true;
+        shard_rows.push_back(std::move(row));
+      }
     rows.insert(rows.end(), std::make_move_iterator(shard_rows.begin()),
                 std::make_move_iterator(shard_rows.end()));
   }

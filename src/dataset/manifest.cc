@@ -75,13 +75,14 @@ void AddIfNew(const Eigen::Matrix3d& r, std::vector<Eigen::Matrix3d>* rotations)
   rotations->push_back(r);
 }
 
-void RejectUnknownSymmetryKeys(const json& value, std::initializer_list<const char*> known) {
+void RejectUnknownSymmetryKeys(const json& value, std::initializer_list<const char*> known,
+                               const std::string& prefix = "symmetry") {
   for (auto it = value.begin(); it != value.end(); ++it) {
     if (std::any_of(known.begin(), known.end(), [&](const char* k) { return it.key() == k; }))
       continue;
     std::string names;
     for (const char* k : known) names += names.empty() ? k : std::string(", ") + k;
-    throw OptionError("symmetry." + it.key(), "unknown key (known here: " + names + ")");
+    throw OptionError(JoinKey(prefix, it.key()), "unknown key (known here: " + names + ")");
   }
 }
 
@@ -121,24 +122,25 @@ Symmetry ParseOwnForm(const json& value, double scale) {
 
 // BOP models_info: symmetries_continuous [{axis, offset}], symmetries_discrete [[16 values]].
 // A transform x -> R x + t is a turn about a point o when t = (I - R) o; the point common to all
-// of them (and on the continuous axis) becomes the origin.
-Symmetry ParseBopForm(const json& value, double scale) {
-  RejectUnknownSymmetryKeys(value, {"symmetries_continuous", "symmetries_discrete"});
+// of them (and on the continuous axis) becomes the origin. `prefix` is the key of `value` in
+// errors ("symmetry" in a manifest, the object id in a models_info.json). An entry without any
+// symmetry is an error inline (why write it?) but kNone in a models_info.json, where BOP lists
+// every object.
+Symmetry ParseBopForm(const json& value, double scale, const std::string& prefix, bool allow_none) {
   Symmetry symmetry;
   std::vector<std::pair<Eigen::Matrix3d, Eigen::Vector3d>> constraints;  // A o = b
   if (value.contains("symmetries_continuous")) {
+    const std::string list_key = JoinKey(prefix, "symmetries_continuous");
     const json& list = value["symmetries_continuous"];
     if (!list.is_array() || list.size() > 1)
-      Expected("symmetry.symmetries_continuous",
+      Expected(list_key,
                "expected a list with at most one {axis, offset} (several axes: use sphere)", list);
     if (list.size() == 1) {
-      const std::string key = "symmetry.symmetries_continuous[0]";
+      const std::string key = list_key + "[0]";
       const json& entry = list[0];
       if (!entry.is_object() || !entry.contains("axis"))
         Expected(key, "expected {axis: [x, y, z], offset: [x, y, z]}", entry);
-      for (auto it = entry.begin(); it != entry.end(); ++it)
-        if (it.key() != "axis" && it.key() != "offset")
-          throw OptionError(key + "." + it.key(), "unknown key (known here: axis, offset)");
+      RejectUnknownSymmetryKeys(entry, {"axis", "offset"}, key);
       symmetry = Symmetry::Continuous(ReadAxis(entry["axis"], key + ".axis"));
       const Eigen::Vector3d offset =
           entry.contains("offset")
@@ -151,13 +153,20 @@ Symmetry ParseBopForm(const json& value, double scale) {
     }
   }
   if (value.contains("symmetries_discrete")) {
+    const std::string list_key = JoinKey(prefix, "symmetries_discrete");
     const json& list = value["symmetries_discrete"];
-    if (!list.is_array())
-      Expected("symmetry.symmetries_discrete", "expected a list of 4x4 transforms", list);
+    if (!list.is_array()) Expected(list_key, "expected a list of 4x4 transforms", list);
     for (size_t i = 0; i < list.size(); ++i) {
-      const std::string key = "symmetry.symmetries_discrete[" + std::to_string(i) + "]";
+      const std::string key = list_key + "[" + std::to_string(i) + "]";
       const std::vector<double> v =
           ReadNumbers(list[i], 16, key, "expected a 4x4 transform as 16 row-major values");
+      // A projective or scaled last row would make the 3x4 part mean something else.
+      if (std::abs(v[12]) > 1e-9 || std::abs(v[13]) > 1e-9 || std::abs(v[14]) > 1e-9 ||
+          std::abs(v[15] - 1) > 1e-9) {
+        throw OptionError(key, fmt::format("expected a rigid transform with last row 0 0 0 1, "
+                                           "found {} {} {} {}",
+                                           v[12], v[13], v[14], v[15]));
+      }
       Eigen::Matrix3d m;
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) m(r, c) = v[4 * r + c];
@@ -168,8 +177,10 @@ Symmetry ParseBopForm(const json& value, double scale) {
     }
   }
   if (symmetry.kind == Symmetry::Kind::kNone) {
-    if (symmetry.rotations.empty())
-      Expected("symmetry", "expected symmetries_continuous or symmetries_discrete entries", value);
+    if (symmetry.rotations.empty()) {
+      if (allow_none) return Symmetry::None();
+      Expected(prefix, "expected symmetries_continuous or symmetries_discrete entries", value);
+    }
     symmetry.kind = Symmetry::Kind::kDiscrete;
   }
   if (!constraints.empty()) {
@@ -182,10 +193,10 @@ Symmetry ParseBopForm(const json& value, double scale) {
     const Eigen::Vector3d origin = a.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(b);
     const double residual = (a * origin - b).cwiseAbs().maxCoeff();
     if (residual > kOriginTolerance) {
-      throw OptionError("symmetry", fmt::format("expected symmetries about one common point, found "
-                                                "translations {:.1f} mm away from any such point "
-                                                "(evalrun symmetries carry no translation)",
-                                                residual * 1000));
+      throw OptionError(prefix, fmt::format("expected symmetries about one common point, found "
+                                            "translations {:.1f} mm away from any such point "
+                                            "(evalrun symmetries carry no translation)",
+                                            residual * 1000));
     }
     symmetry.origin = origin;
   }
@@ -235,12 +246,36 @@ Symmetry ParseSymmetry(const json& value, double scale) {
   } else if (value.is_object()) {
     const bool bop =
         value.contains("symmetries_continuous") || value.contains("symmetries_discrete");
-    return bop ? ParseBopForm(value, scale) : ParseOwnForm(value, scale);
+    if (!bop) return ParseOwnForm(value, scale);
+    RejectUnknownSymmetryKeys(value, {"symmetries_continuous", "symmetries_discrete"});
+    return ParseBopForm(value, scale, "symmetry", /*allow_none=*/false);
   }
   Expected("symmetry",
            "expected none, sphere, cube, or an object with continuous, discrete, "
            "half_turns_about or BOP's symmetries_continuous/symmetries_discrete",
            value);
+}
+
+BopModelInfo ParseBopModelInfo(const json& entry, const std::string& key, double scale) {
+  if (!entry.is_object())
+    Expected(key, "expected an object {diameter, size_x, ..., symmetries_discrete}", entry);
+  BopModelInfo info;
+  // Only the symmetry keys and the sizes are read: models_info carries other keys (diameter,
+  // min_x, ...) and tools add their own.
+  info.symmetry = ParseBopForm(entry, scale, key, /*allow_none=*/true);
+  const char* size_keys[] = {"size_x", "size_y", "size_z"};
+  int sizes = 0;
+  for (int i = 0; i < 3; ++i) {
+    auto it = entry.find(size_keys[i]);
+    if (it == entry.end()) continue;
+    const std::string size_key = JoinKey(key, size_keys[i]);
+    if (!it->is_number() || !std::isfinite(it->get<double>()) || it->get<double>() < 0)
+      Expected(size_key, "expected a non-negative number (model units)", *it);
+    info.size[i] = it->get<double>() * scale;
+    ++sizes;
+  }
+  info.has_size = sizes == 3;
+  return info;
 }
 
 namespace {
@@ -348,6 +383,18 @@ void ObjectEntry::Check() const {
     throw OptionError("splat_radius",
                       fmt::format("expected metres in [0, 1), found {}", splat_radius));
   ParseSymmetry(symmetry, scale);  // validated here, so the key path reaches the error
+  if (bop_obj_id < 0)
+    throw OptionError(
+        "bop_obj_id",
+        fmt::format("expected a BOP object id (1, 2, ...; 0: none), found {}", bop_obj_id));
+  if (bop_obj_id > 0 && !(symmetry.is_string() && symmetry.get<std::string>() == "none")) {
+    throw OptionError("symmetry",
+                      "expected either symmetry or bop_obj_id (which takes the symmetry from "
+                      "models_info.json), found both");
+  }
+  if (!bop_models_info.empty() && bop_obj_id == 0)
+    throw OptionError("bop_models_info",
+                      "expected bop_obj_id beside it (which entry of the file), found none");
 }
 
 void ManifestOptions::Check() const {
@@ -355,6 +402,10 @@ void ManifestOptions::Check() const {
   if (objects.empty()) throw OptionError("objects", "expected at least one object, found none");
   std::map<std::string, size_t> first_index;
   for (size_t i = 0; i < objects.size(); ++i) {
+    if (objects[i].bop_obj_id > 0 && objects[i].bop_models_info.empty() && bop_models_info.empty())
+      throw OptionError(fmt::format("objects[{}].bop_obj_id", i),
+                        "expected bop_models_info (the manifest's or the object's) naming the "
+                        "models_info.json it refers to, found none");
     const auto [it, inserted] = first_index.emplace(objects[i].id, i);
     if (!inserted) {
       throw OptionError(fmt::format("objects[{}].id", i),

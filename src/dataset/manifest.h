@@ -95,6 +95,8 @@ struct ObjectEntry {
   bool recenter = false;
   double splat_radius = 0;
   std::vector<ObjectPart> parts;
+  int bop_obj_id = 0;
+  std::string bop_models_info;
 
   template <class V>
   void VisitFields(V& v) {
@@ -113,6 +115,11 @@ struct ObjectEntry {
     v("parts", parts,
       "a compound of generated primitives, each with its own colour and placement (a can "
       "with a label band, a button on a base, a stool)");
+    v("bop_obj_id", bop_obj_id,
+      "BOP object id: the symmetry comes from this entry of the models_info.json (0: none; "
+      "then `symmetry` applies)");
+    v("bop_models_info", bop_models_info,
+      "this object's BOP models_info.json, relative to the manifest (default: the manifest's)");
   }
   void Check() const;
 };
@@ -121,6 +128,7 @@ struct ManifestOptions {
   std::string name;
   std::string description;
   TessellationOptions tessellation;
+  std::string bop_models_info;
   std::vector<ObjectEntry> objects;
 
   template <class V>
@@ -128,9 +136,12 @@ struct ManifestOptions {
     v("name", name, "dataset name, as reports show it");
     v("description", description, "what the dataset is and where it comes from");
     v("tessellation", tessellation, "how finely generated primitives are triangulated");
+    v("bop_models_info", bop_models_info,
+      "BOP models_info.json, relative to the manifest: objects with a bop_obj_id take their "
+      "symmetries from it (in the model file's units, times the object's scale)");
     v("objects", objects, "the objects, in the order reports list them");
   }
-  void Check() const;  // a name, at least one object, unique ids
+  void Check() const;  // a name, at least one object, unique ids, a models_info for bop_obj_id
 };
 
 // The manifest's `symmetry` value of an object. `scale` converts origins and BOP offsets to
@@ -139,5 +150,22 @@ struct ManifestOptions {
 // beside symmetries_continuous): a cylinder is {continuous: [0,0,1], discrete: [half turn
 // about x]}, and its symmetry set is every turn about the axis times each listed rotation.
 Symmetry ParseSymmetry(const nlohmann::json& value, double scale);
+
+// What evalrun reads of one object's entry in a BOP models_info.json
+// ({"1": {"diameter": 102.1, "min_x": ..., "size_x": 75.8, ..., "symmetries_continuous": [...],
+// "symmetries_discrete": [...]}, ...}): its symmetry (kNone when it lists none) and its
+// bounding-box size. Lengths there are in the model file's units (BOP: millimetres, as its PLY
+// files) and are multiplied by `scale`, like the mesh, so symmetry origin and mesh agree.
+struct BopModelInfo {
+  Symmetry symmetry;
+  bool has_size = false;                           // size_x, size_y and size_z were all given
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();  // metres (times scale)
+};
+
+// Parses `entry`, found under `key` (the object id, "5") of a models_info.json root. Throws
+// OptionError keyed from the file's root ("5.symmetries_discrete[0]"): a transform that is not
+// rigid (rotation part not orthonormal with determinant +1, last row not 0 0 0 1),
+// translations that are not turns about one point, a malformed axis or size.
+BopModelInfo ParseBopModelInfo(const nlohmann::json& entry, const std::string& key, double scale);
 
 }  // namespace evalrun

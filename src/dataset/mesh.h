@@ -50,6 +50,7 @@ struct ObjectModel {
   // Hash of everything that made the mesh (file contents, scale, colour, generator
   // parameters): training caches key on it.
   uint64_t content_hash = 0;
+  int bop_obj_id = 0;  // the manifest's bop_obj_id; 0: none (BOP exports use the 1-based place)
 };
 
 }  // namespace evalrun

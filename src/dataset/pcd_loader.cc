@@ -14,6 +14,7 @@
 #include <pcl/io/pcd_io.h>
 
 #include "dataset/model_files.h"
+#include "dataset/organized_scan.h"
 #include "dataset/point_normals.h"
 #include "dataset/text_scan.h"
 #include "util/error.h"
@@ -153,45 +154,97 @@ void CheckPcdHeader(const std::string& path, const std::string& bytes) {
   }
 }
 
-}  // namespace
-
-Mesh LoadPcd(const std::string& path, Hasher* content) {
+// Reads a checked PCD file with PCL. Throws InputError naming the file.
+void ReadPcdFile(const std::string& path, Hasher* content, pcl::PCLPointCloud2* cloud,
+                 Eigen::Vector4f* origin) {
   const std::string bytes = ReadFile(path);  // also gives the clear "cannot open" error
-  content->Add(bytes);
+  if (content != nullptr) content->Add(bytes);
   CheckPcdHeader(path, bytes);
-
-  pcl::PCLPointCloud2 cloud;
-  Eigen::Vector4f origin = Eigen::Vector4f::Zero();
   Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
   int version = 0;
   int status = -1;
   try {
     pcl::PCDReader reader;
-    status = reader.read(path, cloud, origin, orientation, version);
+    status = reader.read(path, *cloud, *origin, orientation, version);
   } catch (const std::exception& e) {
     throw InputError(path + ": PCL cannot read this PCD file: " + e.what());
   }
   if (status < 0)
     throw InputError(path + ": PCL cannot read this PCD file (truncated or corrupt?)");
+  if (cloud->data.size() < static_cast<size_t>(cloud->width) * cloud->height * cloud->point_step)
+    throw InputError(path + ": truncated: fewer data bytes than its points need");
+}
 
-  const pcl::PCLPointField* x = FindField(cloud, "x");
-  const pcl::PCLPointField* y = FindField(cloud, "y");
-  const pcl::PCLPointField* z = FindField(cloud, "z");
-  if (!x || !y || !z || !IsReal(x) || !IsReal(y) || !IsReal(z))
+struct XyzRgbFields {
+  const pcl::PCLPointField* x = nullptr;
+  const pcl::PCLPointField* y = nullptr;
+  const pcl::PCLPointField* z = nullptr;
+  const pcl::PCLPointField* rgb = nullptr;  // null: no colour
+};
+
+XyzRgbFields FindXyzRgb(const std::string& path, const pcl::PCLPointCloud2& cloud) {
+  XyzRgbFields f{FindField(cloud, "x"), FindField(cloud, "y"), FindField(cloud, "z"),
+                 FindField(cloud, "rgb")};
+  if (!f.x || !f.y || !f.z || !IsReal(f.x) || !IsReal(f.y) || !IsReal(f.z))
     throw InputError(path + ": expected float fields x, y, z");
-  const pcl::PCLPointField* rgb = FindField(cloud, "rgb");
-  if (rgb == nullptr) rgb = FindField(cloud, "rgba");
-  if (rgb != nullptr && pcl::getFieldSize(rgb->datatype) != 4)
+  if (f.rgb == nullptr) f.rgb = FindField(cloud, "rgba");
+  if (f.rgb != nullptr && pcl::getFieldSize(f.rgb->datatype) != 4)
     throw InputError(path + ": expected a 4-byte packed rgb/rgba field");
+  return f;
+}
+
+Rgb8 ReadPackedRgb(const uint8_t* point, const pcl::PCLPointField& field) {
+  uint32_t packed;  // 0xAARRGGBB, as PCL packs it
+  std::memcpy(&packed, point + field.offset, sizeof(packed));
+  return {static_cast<uint8_t>(packed >> 16), static_cast<uint8_t>(packed >> 8),
+          static_cast<uint8_t>(packed)};
+}
+
+}  // namespace
+
+OrganizedScan LoadOrganizedPcd(const std::string& path) {
+  pcl::PCLPointCloud2 cloud;
+  Eigen::Vector4f origin = Eigen::Vector4f::Zero();
+  ReadPcdFile(path, nullptr, &cloud, &origin);
+  if (cloud.height <= 1)
+    throw InputError(fmt::format(
+        "{}: expected an organized scan (HEIGHT > 1, one point per pixel), found {} x {} points",
+        path, cloud.width, cloud.height));
+  const XyzRgbFields f = FindXyzRgb(path, cloud);
+  OrganizedScan scan;
+  scan.width = static_cast<int>(cloud.width);
+  scan.height = static_cast<int>(cloud.height);
+  const size_t count = static_cast<size_t>(cloud.width) * cloud.height;
+  scan.xyz.resize(count);
+  if (f.rgb != nullptr) scan.rgb.resize(count);
+  const float nan = std::nanf("");
+  for (size_t i = 0; i < count; ++i) {
+    const uint8_t* point = cloud.data.data() + i * cloud.point_step;
+    Eigen::Vector3f p(static_cast<float>(ReadReal(point, *f.x)),
+                      static_cast<float>(ReadReal(point, *f.y)),
+                      static_cast<float>(ReadReal(point, *f.z)));
+    if (!p.allFinite() || p.z() <= 0) p.setConstant(nan);  // no depth measured there
+    scan.xyz[i] = p;
+    if (f.rgb != nullptr) scan.rgb[i] = ReadPackedRgb(point, *f.rgb);
+  }
+  return scan;
+}
+
+Mesh LoadPcd(const std::string& path, Hasher* content) {
+  pcl::PCLPointCloud2 cloud;
+  Eigen::Vector4f origin = Eigen::Vector4f::Zero();
+  ReadPcdFile(path, content, &cloud, &origin);
+  const XyzRgbFields fields = FindXyzRgb(path, cloud);
+  const pcl::PCLPointField* x = fields.x;
+  const pcl::PCLPointField* y = fields.y;
+  const pcl::PCLPointField* z = fields.z;
+  const pcl::PCLPointField* rgb = fields.rgb;
   const pcl::PCLPointField* normal[3] = {FindField(cloud, "normal_x"), FindField(cloud, "normal_y"),
                                          FindField(cloud, "normal_z")};
   const bool file_normals = normal[0] && normal[1] && normal[2] && IsReal(normal[0]) &&
                             IsReal(normal[1]) && IsReal(normal[2]);
 
   const size_t count = static_cast<size_t>(cloud.width) * cloud.height;
-  if (cloud.data.size() < count * cloud.point_step)
-    throw InputError(path + ": truncated: fewer data bytes than its points need");
-
   Mesh mesh;
   mesh.is_point_cloud = true;
   std::vector<bool> usable_normal;
@@ -200,12 +253,7 @@ Mesh LoadPcd(const std::string& path, Hasher* content) {
     const Eigen::Vector3d p(ReadReal(point, *x), ReadReal(point, *y), ReadReal(point, *z));
     if (!p.allFinite()) continue;  // no depth measured there
     mesh.positions.push_back(p.cast<float>());
-    if (rgb != nullptr) {
-      uint32_t packed;  // 0xAARRGGBB, as PCL packs it
-      std::memcpy(&packed, point + rgb->offset, sizeof(packed));
-      mesh.colors.push_back({static_cast<uint8_t>(packed >> 16), static_cast<uint8_t>(packed >> 8),
-                             static_cast<uint8_t>(packed)});
-    }
+    if (rgb != nullptr) mesh.colors.push_back(ReadPackedRgb(point, *rgb));
     if (file_normals) {
       const Eigen::Vector3d n(ReadReal(point, *normal[0]), ReadReal(point, *normal[1]),
                               ReadReal(point, *normal[2]));

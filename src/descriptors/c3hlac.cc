@@ -121,6 +121,7 @@ class C3HlacDescriptor : public Descriptor {
  public:
   explicit C3HlacDescriptor(const C3HlacOptions& options) : options_(options) {}
   std::string_view name() const override { return "c3hlac"; }
+  bool uses_color() const override { return true; }
   size_t dimension() const override { return static_cast<size_t>(options_.form); }
   // Non-negative, additive sums whose parts differ in scale by orders of magnitude (first-order
   // sums grow with the voxel count, the binarised blocks are 0 for most colours): chi-squared

@@ -388,6 +388,7 @@ class PaletteDescriptor : public Descriptor {
   PaletteDescriptor(const Options& options, std::string_view type, std::string_view no_image)
       : model_(options), type_(type), no_image_(no_image) {}
   std::string_view name() const override { return type_; }
+  bool uses_color() const override { return true; }
   size_t dimension() const override { return model_.dimension(); }
   std::string_view default_distance() const override { return "intersection"; }
   nlohmann::json options() const override {

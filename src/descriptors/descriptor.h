@@ -67,6 +67,8 @@ class Descriptor {
   // options() must hold what was learned, so that CreateDescriptor(options()) rebuilds it (the
   // training cache stores them).
   virtual bool learns_from_training() const { return false; }
+  // Reads point or pixel colours: a scan without colour cannot be described (real PCD input).
+  virtual bool uses_color() const { return false; }
   virtual std::shared_ptr<const Descriptor> Fit(
       const std::vector<const Observation*>& training) const {
     (void)training;

@@ -51,6 +51,7 @@ class VcshDescriptor : public Descriptor {
  public:
   explicit VcshDescriptor(const VcshOptions& options) : options_(options) {}
   std::string_view name() const override { return "vcsh"; }
+  bool uses_color() const override { return true; }
   size_t dimension() const override { return kDimension; }
   std::string_view default_distance() const override { return "chi2"; }  // the paper's 3.4
   nlohmann::json options() const override {

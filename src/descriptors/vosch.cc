@@ -30,6 +30,7 @@ class VoschDescriptor : public Descriptor {
   VoschDescriptor(const VoschOptions& options, bool concatenated)
       : options_(options), concatenated_(concatenated) {}
   std::string_view name() const override { return concatenated_ ? "convosch" : "vosch"; }
+  bool uses_color() const override { return true; }
   size_t dimension() const override { return concatenated_ ? 1001 : 137; }
   // Non-negative bins spanning orders of magnitude (GRSD2's free-space counts, C3-HLAC's
   // first-order sums, mostly-zero binarised blocks): chi-squared weighs each difference by the

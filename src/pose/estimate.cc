@@ -1,5 +1,9 @@
 #include "pose/estimate.h"
 
+#include <cmath>
+
+#include <Eigen/Geometry>
+
 #include "config/check.h"
 #include "config/document.h"
 
@@ -36,6 +40,20 @@ std::optional<Pose> FrameInitialPose(const TrainingView& train, int train_histog
                           scene_frames[static_cast<size_t>(scene_histogram)], true);
 }
 
+std::vector<Pose> RollStarts(const Pose& initial, const Eigen::Vector3f& centroid_cam, int count) {
+  std::vector<Pose> starts{initial};
+  const Eigen::Vector3d centre = centroid_cam.cast<double>();
+  if (!(centre.norm() > 0)) return starts;
+  const Eigen::Vector3d axis = centre.normalized();
+  for (int k = 1; k < count; ++k) {
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(2 * M_PI * k / count, axis).toRotationMatrix();
+    // About the centroid, not the camera: the object stays where it was seen.
+    const Pose about_centroid(turn, centre - turn * centre);
+    starts.push_back(about_centroid * initial);
+  }
+  return starts;
+}
+
 InitialPose EstimateInitialPose(InitialPoseMethod method, const TrainingView& train,
                                 int train_histogram, const Eigen::Vector3f& observed_centroid_cam,
                                 const std::vector<Pose>& scene_frames,
@@ -50,6 +68,7 @@ InitialPose EstimateInitialPose(InitialPoseMethod method, const TrainingView& tr
 
 void PoseOptions::Check() const {
   CheckRange("model_points", model_points, 1, 1e8);
+  CheckRange("roll_starts", roll_starts, 1, 360);
   try {
     refine.Check();
   } catch (const OptionError& e) {

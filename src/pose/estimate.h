@@ -64,6 +64,7 @@ enum class InitialPoseMethod {
 struct PoseOptions {
   InitialPoseMethod initial = InitialPoseMethod::kFrame;
   int model_points = 5000;
+  int roll_starts = 1;
   RefineOptions refine;
   ScalingSeriesOptions scaling_series;
   YawVoteOptions yaw;
@@ -79,6 +80,11 @@ struct PoseOptions {
        {"frame", InitialPoseMethod::kFrame},
        {"scaling_series", InitialPoseMethod::kScalingSeries},
        {"yaw_vote", InitialPoseMethod::kYawVote}});
+    v("roll_starts", roll_starts,
+      "refine the centroid pose from this many turns about the camera ray through the observed "
+      "centroid (every 360/n degrees) and keep the best verified fit: the matched view fixes "
+      "the view direction but not the roll about it for descriptors without a reference frame "
+      "(ESF, VFH, GRSD, VCSH ...) when the training views do not sample the roll; 1: off");
     v("model_points", model_points,
       "points sampled on each model's surface for refinement and verification (PoseModel)");
     v("refine", refine, "refinement of the initial pose");
@@ -88,6 +94,10 @@ struct PoseOptions {
   }
   void Check() const;
 };
+
+// `initial` turned about the camera ray through `centroid_cam` by 360/count degree steps, the
+// unturned pose first; count >= 1.
+std::vector<Pose> RollStarts(const Pose& initial, const Eigen::Vector3f& centroid_cam, int count);
 
 struct InitialPose {
   Pose cam_from_model;

@@ -49,10 +49,17 @@ const std::vector<std::string> kTrailingColumns = {"object",
                                                    "t_feature_ms",
                                                    "t_match_ms",
                                                    "t_pose_ms",
+                                                   "cluster",
+                                                   "icp_rmse_mm",
+                                                   "est_pose",
                                                    "status",
                                                    "message"};
 
 std::string Number(double value) { return std::isnan(value) ? "" : fmt::format("{}", value); }
+
+std::string PoseCell(const std::vector<double>& values) {
+  return fmt::format("{}", fmt::join(values, " "));
+}
 
 // A sweep value as a CSV cell: strings bare, everything else as JSON.
 std::string SweepCell(const nlohmann::json& value) {
@@ -141,6 +148,9 @@ std::string TrialsCsv(const std::vector<TrialRow>& rows, const std::vector<Sweep
                              Number(r.t_feature_ms),
                              Number(r.t_match_ms),
                              Number(r.t_pose_ms),
+                             std::to_string(r.cluster),
+                             Number(r.icp_rmse_mm),
+                             PoseCell(r.est_pose),
                              r.status,
                              r.message})
       cells.push_back(std::move(cell));
@@ -192,6 +202,21 @@ std::vector<TrialRow> ReadTrialsCsv(const std::string& path, const std::vector<S
       return c[i++] == "1";
     };
     auto text = [&]() { return c[i++]; };
+    // Space-separated, exactly `count` of them, or an empty cell.
+    auto numbers = [&](size_t count) {
+      std::vector<double> values;
+      const char* at = c[i].c_str();
+      while (*at != '\0') {
+        char* end = nullptr;
+        values.push_back(std::strtod(at, &end));
+        if (end == at) throw fail("space-separated numbers");
+        at = end;
+        while (*at == ' ') ++at;
+      }
+      if (!values.empty() && values.size() != count) throw fail("12 numbers or nothing");
+      ++i;
+      return values;
+    };
     TrialRow r;
     r.trial = integer();
     r.descriptor = text();
@@ -232,6 +257,9 @@ std::vector<TrialRow> ReadTrialsCsv(const std::string& path, const std::vector<S
     r.t_feature_ms = number();
     r.t_match_ms = number();
     r.t_pose_ms = number();
+    r.cluster = static_cast<int>(integer());
+    r.icp_rmse_mm = number();
+    r.est_pose = numbers(12);
     r.status = text();
     r.message = text();
     rows.push_back(std::move(r));
@@ -249,6 +277,8 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
   for (size_t d = 0; d < descriptor_count; ++d) descriptor_index[plan.descriptors[d]] = d;
   std::vector<std::vector<const TrialRow*>> groups(conditions.size() * descriptor_count);
   for (const TrialRow& row : rows) {
+    // A scene without ground truth has nothing to score; a detection is not a trial.
+    if (row.detection || row.status == "unscored") continue;
     const auto c = condition_index.find(row.condition);
     const auto d = descriptor_index.find(row.descriptor);
     EVALRUN_CHECK(c != condition_index.end() && d != descriptor_index.end(),
@@ -418,7 +448,11 @@ SummaryPlan PlanFromSummary(const nlohmann::json& summary, const std::string& so
 
 void WriteRunFiles(const std::string& folder, const std::vector<TrialRow>& rows,
                    const std::vector<SweepAxis>& sweep, const nlohmann::json& summary, bool plots) {
-  WriteFileAtomic(folder + "/trials.csv", TrialsCsv(rows, sweep));
+  std::vector<TrialRow> trials, detections;
+  for (const TrialRow& row : rows) (row.detection ? detections : trials).push_back(row);
+  WriteFileAtomic(folder + "/trials.csv", TrialsCsv(trials, sweep));
+  if (!detections.empty())
+    WriteFileAtomic(folder + "/" + kDetectionsFile, TrialsCsv(detections, sweep));
   WriteFileAtomic(folder + "/summary.json", summary.dump(2) + "\n");
   WriteFileAtomic(folder + "/summary.md", SummaryReport(summary, TableFormat::kMarkdown));
   WriteFileAtomic(folder + "/summary.tex", SummaryReport(summary, TableFormat::kLatex));

@@ -53,8 +53,12 @@ nlohmann::json MakeSummaryByObject(const SummaryPlan& plan, std::vector<TrialRow
 // The plan back from a summary.json (merge reads it from the shards); train infos included.
 SummaryPlan PlanFromSummary(const nlohmann::json& summary, const std::string& source);
 
-// Writes trials.csv, summary.json, summary.md, summary.tex and (when `plots`) plots/*.svg into
-// `folder`, each atomically. The caller writes manifest.json last.
+// Scenes' per-cluster answers (TrialRow::detection), in the columns of trials.csv.
+inline constexpr const char* kDetectionsFile = "detections.csv";
+
+// Writes trials.csv (the trials), detections.csv (the detection rows, when there are any),
+// summary.json, summary.md, summary.tex and (when `plots`) plots/*.svg into `folder`, each
+// atomically. The caller writes manifest.json last.
 void WriteRunFiles(const std::string& folder, const std::vector<TrialRow>& rows,
                    const std::vector<SweepAxis>& sweep, const nlohmann::json& summary, bool plots);
 

@@ -1,6 +1,6 @@
 evalrun_library(runner
   SOURCES catalog_run.cc experiment.cc image_trials.cc progress.cc results.cc run.cc
           scaling_series_pipeline.cc
-          surface.cc training.cc
+          scene_composer.cc scene_select.cc scene_source.cc surface.cc training.cc
   DEPS evalrun_pose evalrun_metrics evalrun_match evalrun_descriptors evalrun_preprocess
        evalrun_perturb evalrun_render evalrun_dataset evalrun_config evalrun_geometry evalrun_util)

@@ -105,6 +105,11 @@ void ExperimentOptions::Check() const {
     throw OptionError("name",
                       "expected a name without '/', '\\' or spaces, found \"" + name + "\"");
   CheckNotEmpty("dataset", dataset);
+  if (!scenes.files.empty() && perturb.is_array() && !perturb.empty())
+    throw OptionError("perturb",
+                      fmt::format("expected no perturbations with scenes.files (real captures are "
+                                  "used as they are), found {}",
+                                  perturb.size()));
   if (!descriptors.is_array())
     throw OptionError("descriptors", "expected a list of {\"type\": ...}, found " +
                                          std::string(descriptors.type_name()));
@@ -210,6 +215,12 @@ void ReadExperiment(Experiment* experiment) {
                      "(whole-object observations are not rendered; use "
                      "test.surface_noise_mm), found " +
                      std::to_string(experiment->perturb->size()));
+  if (experiment->options.test.sampler == ViewSetOptions::Sampler::kSurface &&
+      experiment->options.test_scene.distractors > 0)
+    throw InputError(experiment->document.OriginOf("test_scene.distractors") +
+                     ": test_scene.distractors: expected 0 with test.sampler \"surface\" "
+                     "(whole-object observations are not rendered), found " +
+                     std::to_string(experiment->options.test_scene.distractors));
   // The resolved chain (defaults filled in) replaces the raw list, for manifest.json and hash.
   experiment->options.perturb = experiment->perturb->ToJson();
   experiment->hash = Hasher().Add(WriteOptions(experiment->options).dump()).HexDigest();

@@ -18,6 +18,8 @@
 #include "render/renderer.h"
 #include "runner/image_trials.h"
 #include "runner/scaling_series_pipeline.h"
+#include "runner/scene_composer.h"
+#include "runner/scene_source.h"
 
 namespace evalrun {
 
@@ -126,6 +128,8 @@ struct ExperimentOptions {
   Lighting lighting;
   ViewSetOptions train;
   ViewSetOptions test = DefaultTestViews();
+  SceneSourceOptions scenes;  // real captures instead of rendered test views
+  TestSceneOptions test_scene;
   // An ordered list of {"type": ..., options} applied to test views (src/perturb/); parsed
   // into a chain by LoadExperiment so a bad entry fails before any work.
   nlohmann::json perturb = nlohmann::json::array();
@@ -153,6 +157,12 @@ struct ExperimentOptions {
     v("lighting", lighting, "scene lighting for every rendered view");
     v("train", train, "training views per object (default: the VCSH grid, 1,260 views)");
     v("test", test, "test views per object (default: 100 random off-grid views)");
+    v("scenes", scenes,
+      "real captures as the test input instead of rendered views: organized PCDs or depth+RGB "
+      "PNGs, each segmented into clusters that every pipeline describes, matches and poses");
+    v("test_scene", test_scene,
+      "other catalog objects beside and behind the target in every rendered test view "
+      "(default: none, the target alone); before the perturbations");
     v("perturb", perturb,
       "perturbations of the test views, in order: [{\"type\": \"depth_noise\", \"sigma_mm\": 2}, "
       "...] "

@@ -80,6 +80,10 @@ nlohmann::json TrialRow::ToJson() const {
                         {"t_feature_ms", t_feature_ms},
                         {"t_match_ms", t_match_ms},
                         {"t_pose_ms", t_pose_ms},
+                        {"cluster", cluster},
+                        {"icp_rmse_mm", Number(icp_rmse_mm)},
+                        {"est_pose", est_pose},
+                        {"detection", detection},
                         {"status", status},
                         {"message", message}};
 }
@@ -118,6 +122,10 @@ TrialRow TrialRow::FromJson(const nlohmann::json& j) {
   row.t_feature_ms = j.at("t_feature_ms").get<double>();
   row.t_match_ms = j.at("t_match_ms").get<double>();
   row.t_pose_ms = j.at("t_pose_ms").get<double>();
+  row.cluster = j.at("cluster").get<int>();
+  row.icp_rmse_mm = NumberFrom(j.at("icp_rmse_mm"));
+  row.est_pose = j.at("est_pose").get<std::vector<double>>();
+  row.detection = j.at("detection").get<bool>();
   row.status = j.at("status").get<std::string>();
   row.message = j.at("message").get<std::string>();
   return row;

@@ -51,8 +51,21 @@ struct TrialRow {
   // surface and t_preprocess_ms 0. With a classifier t_match_ms is its ranking and t_pose_ms
   // includes the nearest-neighbour search for the predicted object's nearest training view.
   double t_render_ms = 0, t_preprocess_ms = 0, t_feature_ms = 0, t_match_ms = 0, t_pose_ms = 0;
+  // Scenes (config `scenes`): the cluster the row describes (-1: the whole image, or not a
+  // scene), and in a detection row (below) every cluster's own answer.
+  int cluster = -1;
+  // ICP fitness at the returned pose: RMS distance of the matched points, millimetres (lower
+  // is better; NaN without ICP).
+  double icp_rmse_mm = kNaN;
+  // The estimated cam_from_model: R row-major (9) then t in metres (3); empty without a pose.
+  std::vector<double> est_pose;
+  // A scene's per-cluster answer (detections.csv), not a trial: the scene's trial row is the
+  // cluster each pipeline takes for the scene's object.
+  bool detection = false;
   // "ok"; "failed" (no prediction: empty view, descriptor error); "rejected" (verification
-  // withdrew the prediction); "refine_failed" (ICP failed; the initial pose is scored).
+  // withdrew the prediction); "refine_failed" (ICP failed; the initial pose is scored);
+  // scenes: "not_found" (no cluster recognised as the scene's object), "unscored" (a scene
+  // without ground truth: its best verified detection, left out of the rates).
   std::string status = "ok";
   std::string message;
 

@@ -26,6 +26,8 @@
 #include "render/renderer.h"
 #include "runner/progress.h"
 #include "runner/scaling_series_pipeline.h"
+#include "runner/scene_select.h"
+#include "runner/scene_source.h"
 #include "runner/surface.h"
 #include "runner/training.h"
 #include "util/error.h"
@@ -41,13 +43,29 @@ namespace {
 constexpr double kRadToDeg = 180.0 / M_PI;
 
 // One (condition, object, test view): rendered, perturbed and preprocessed once, then run
-// through every descriptor.
+// through every descriptor. A scene (config `scenes`) is a test case whose view is the index
+// of its file and whose object is its ground truth (kNoObject without one).
 struct TestCase {
+  static constexpr size_t kNoObject = static_cast<size_t>(-1);
   size_t condition;
   size_t object;
   int view;
   ViewPoint view_point;
+  bool scene = false;
 };
+
+// Which rows RunDescriptors produces: a scene runs its descriptors per cluster and the Scaling
+// Series pipeline (its own colour segmentation) once on the whole image.
+enum class RowKinds { kAll, kDescriptors, kScalingSeries };
+
+// R row-major then t, metres: the trial row's est_pose.
+std::vector<double> PoseValues(const Pose& pose) {
+  std::vector<double> values;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) values.push_back(pose.rotation(r, c));
+  for (int r = 0; r < 3; ++r) values.push_back(pose.translation(r));
+  return values;
+}
 
 // What every trial of one condition shares.
 struct ConditionState {
@@ -206,20 +224,35 @@ class Journal {
   bool needs_newline_ = false;
 };
 
-// Runs every descriptor on one prepared test view.
+// Runs every descriptor (of `kinds`) on one prepared test view. Without a true object
+// (test.object kNoObject: a scene without ground truth) or pose, the rows record what was
+// predicted and leave the scores at their defaults (a known object without a pose scores the
+// recognition only). `has_color` false (a capture without colour) fails the rows of descriptors
+// that read colour.
 std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Catalog& catalog,
                                      const ObjectModels& models, const TestCase& test,
-                                     const Observation& observation, const Pose& gt_cam_from_model,
-                                     const TrialRow& base) {
+                                     const Observation& observation,
+                                     const std::optional<Pose>& gt_cam_from_model,
+                                     const TrialRow& base, RowKinds kinds = RowKinds::kAll,
+                                     bool has_color = true) {
   const ExperimentOptions& options = condition.experiment.options;
-  const ObjectModel& object = catalog.objects[test.object];
+  const bool has_truth = test.object != TestCase::kNoObject;
+  const std::string truth_id = has_truth ? catalog.objects[test.object].id : std::string();
   const std::vector<PoseModel>& pose_models = models.pose;
   const std::vector<MetricModel>& metric_models = models.metric;
-  const uint64_t pose_seed =
-      DeriveSeed(options.seed, {"scaling-series", object.id, std::to_string(test.view)});
+  const uint64_t pose_seed = DeriveSeed(
+      options.seed, {"scaling-series", has_truth ? truth_id : "scene", std::to_string(test.view)});
   auto score = [&](TrialRow* row, const std::vector<std::string>& ranked, const Pose& pose) {
+    row->est_pose = PoseValues(pose);
+    if (!has_truth) return;
+    if (!gt_cam_from_model) {
+      const auto found = std::find(ranked.begin(), ranked.end(), truth_id);
+      row->rank = found == ranked.end() ? 0 : static_cast<int>(found - ranked.begin()) + 1;
+      row->correct = row->rank == 1;
+      return;
+    }
     const TrialScore trial =
-        ScoreTrial(object.id, ranked, std::optional<Pose>(pose), gt_cam_from_model,
+        ScoreTrial(truth_id, ranked, std::optional<Pose>(pose), *gt_cam_from_model,
                    metric_models[test.object], options.metrics.success);
     row->rank = trial.rank;
     row->correct = trial.correct;
@@ -244,16 +277,31 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
   std::vector<Computed> computed;
   for (size_t d = 0; d < condition.experiment.descriptors.size(); ++d) {
     const DescriptorEntry& entry = condition.experiment.descriptors[d];
+    if ((kinds == RowKinds::kDescriptors && entry.scaling_series != nullptr) ||
+        (kinds == RowKinds::kScalingSeries && entry.scaling_series == nullptr))
+      continue;
     TrialRow row = base;
     row.descriptor = entry.label;
     auto fail = [&](const std::string& message) {
       row.status = "failed";
       row.message = message;
     };
+    const bool needs_color = entry.scaling_series != nullptr || entry.descriptor->uses_color();
+    if (!has_color && needs_color) {
+      fail(fmt::format("{} needs colour, and the scene has none (no rgb/rgba field or image)",
+                       entry.label));
+      rows.push_back(std::move(row));
+      continue;
+    }
     if (entry.scaling_series != nullptr) {
       // Its own segmentation (by colour, on the image): the preprocessed points are not used.
       if (observation.view == nullptr) {
         fail("the scaling_series pipeline needs rendered views (test.sampler is \"surface\")");
+        rows.push_back(std::move(row));
+        continue;
+      }
+      if (!has_truth) {
+        fail("the scaling_series pipeline searches for the scene's object: give its `object`");
         rows.push_back(std::move(row));
         continue;
       }
@@ -267,6 +315,7 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
       std::vector<std::string> ranked;
       for (size_t o : outcome.ranked) ranked.push_back(catalog.objects[o].id);
       if (!ranked.empty()) row.predicted_object = ranked.front();
+      if (outcome.cam_from_model) row.est_pose = PoseValues(*outcome.cam_from_model);
       if (!outcome.cam_from_model) {
         fail(outcome.message);
       } else if (!outcome.accepted) {
@@ -350,9 +399,11 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
       // Table I scores the search for the test object; the yaw vote describes a window of the
       // object predicted, which is the same search when the prediction is right.
       std::vector<float> yaw_query = signature.histograms.front();
-      if (options.localisation.enabled && observation.view != nullptr) {
+      // Not in scenes: Table I scores the search against the object's mask, which a cluster
+      // of a real capture does not have.
+      if (options.localisation.enabled && observation.view != nullptr && !test.scene) {
         const std::optional<LocalisationOutcome> truth = LocaliseObject(
-            *trained.descriptor, *trained.database, static_cast<int32_t>(test.object), object.id,
+            *trained.descriptor, *trained.database, static_cast<int32_t>(test.object), truth_id,
             *observation.view, options.localisation);
         if (truth) {
           row.loc = truth->score.located ? 1 : 0;
@@ -406,7 +457,10 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
         initial.cam_from_model = yaw.cam_from_model;
         row.yaw_confidence = yaw.estimate.confidence;
       }
-      if (starts.empty()) starts.push_back(initial.cam_from_model);
+      if (starts.empty())
+        starts = initial.from_frame || options.pose.initial == InitialPoseMethod::kYawVote
+                     ? std::vector<Pose>{initial.cam_from_model}
+                     : RollStarts(initial.cam_from_model, centroid, options.pose.roll_starts);
       RefineResult refined;
       Verification verification;
       // Several starts (the series' modes) are told apart by the inlier fraction, computed at
@@ -426,6 +480,8 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
       if (!options.verify.enabled && fit_options.enabled)
         verification = VerifyPose(PointSet{}, predicted_model, Pose{}, options.verify);
       row.icp_iterations = refined.iterations;
+      if (refined.correspondences > 0) row.icp_rmse_mm = refined.rmse_mm;
+      row.est_pose = PoseValues(refined.cam_from_model);
       if (!refined.ok) {
         row.status = "refine_failed";
         row.message = refined.message;
@@ -449,6 +505,113 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
     }
     rows.push_back(std::move(row));
   }
+  return rows;
+}
+
+// One scene of the config's `scenes`: loaded, segmented into clusters, every cluster run
+// through the descriptor pipelines (detection rows), the Scaling Series pipeline once on the
+// whole image, and per pipeline the scene's row (SelectSceneRow). A scene that cannot be read
+// fails its rows with the reason; the run goes on.
+std::vector<TrialRow> RunSceneCase(const ConditionState& condition, const Catalog& catalog,
+                                   const ObjectModels& models, const TestCase& test,
+                                   const TrialRow& scene_base) {
+  const ExperimentOptions& options = condition.experiment.options;
+  const SceneSourceOptions& scenes = options.scenes;
+  const SceneFileOptions& file = scenes.files[static_cast<size_t>(test.view)];
+  const std::string config_dir =
+      std::filesystem::path(condition.experiment.config_path).parent_path().string();
+  TrialRow base = scene_base;
+  base.object = file.object;
+  std::vector<TrialRow> rows;
+  Timer timer;
+  LoadedScene scene;
+  try {
+    scene = LoadScene(file, config_dir);
+  } catch (const InputError& e) {
+    Log(LogLevel::kWarning, "{}", e.what());
+    for (const DescriptorEntry& entry : condition.experiment.descriptors) {
+      TrialRow row = base;
+      row.descriptor = entry.label;
+      row.status = "failed";
+      row.message = e.what();
+      rows.push_back(std::move(row));
+    }
+    return rows;
+  }
+  base.t_render_ms = timer.ElapsedMs();  // reading the capture stands in for rendering it
+  timer.Restart();
+  const SceneClusters clusters = ClusterScene(scene, scenes);
+  const bool has_truth = test.object != TestCase::kNoObject;
+  const int truth_cluster =
+      TruthCluster(clusters, scene.view.intrinsics, file,
+                   has_truth ? models.pose[test.object].points() : std::vector<Eigen::Vector3f>{});
+  const std::optional<Pose> truth_pose = TruthPose(file);
+  const double cluster_ms = timer.ElapsedMs();
+  Log(LogLevel::kInfo, "{}: pinhole {}; {} clusters{}{}", scene.path, scene.pinhole_note,
+      clusters.clusters.size(), clusters.plane_found ? " after removing a plane" : "",
+      truth_cluster >= 0 ? fmt::format(", the object is cluster {}", truth_cluster) : "");
+
+  // Each cluster is a test view of its own, with the scene's image and the cluster's mask.
+  PreprocessOptions preprocess = options.preprocess;
+  preprocess.segmentation.enabled = false;
+  RenderedView cluster_view = scene.view;
+  std::vector<std::vector<TrialRow>> per_row(condition.experiment.descriptors.size());
+  std::vector<TrialRow> detections;
+  for (size_t k = 0; k < clusters.clusters.size(); ++k) {
+    timer.Restart();
+    cluster_view.mask = clusters.clusters[k].mask;
+    Observation observation;
+    observation.points =
+        Preprocess(scene.cloud, cluster_view.mask, scene.view.intrinsics, preprocess);
+    observation.view = &cluster_view;
+    observation.id = fmt::format("scene{}/cluster{}", test.view, k);
+    TrialRow cluster_base = base;
+    cluster_base.cluster = static_cast<int>(k);
+    cluster_base.detection = true;
+    cluster_base.points = observation.points.size();
+    cluster_base.t_preprocess_ms = timer.ElapsedMs();
+    base.t_preprocess_ms += cluster_base.t_preprocess_ms;
+    std::vector<TrialRow> cluster_rows =
+        observation.points.empty()
+            ? std::vector<TrialRow>{}
+            : RunDescriptors(condition, catalog, models, test, observation, truth_pose,
+                             cluster_base, RowKinds::kDescriptors, scene.has_color);
+    size_t next = 0;
+    for (size_t d = 0; d < per_row.size(); ++d) {
+      if (condition.experiment.descriptors[d].scaling_series != nullptr) continue;
+      TrialRow row = cluster_base;
+      if (next < cluster_rows.size()) {
+        row = std::move(cluster_rows[next++]);
+      } else {
+        row.descriptor = condition.experiment.descriptors[d].label;
+        row.status = "failed";
+        row.message = "empty view: no object points after preprocessing";
+      }
+      per_row[d].push_back(row);
+      detections.push_back(std::move(row));
+    }
+  }
+  base.t_preprocess_ms += cluster_ms;
+  // The Scaling Series pipeline segments the image by colour itself.
+  cluster_view.mask = truth_cluster >= 0
+                          ? clusters.clusters[static_cast<size_t>(truth_cluster)].mask
+                          : std::vector<uint8_t>(scene.view.mask.size(), 0);
+  Observation whole;
+  whole.view = &cluster_view;
+  whole.id = fmt::format("scene{}", test.view);
+  std::vector<TrialRow> series = RunDescriptors(condition, catalog, models, test, whole, truth_pose,
+                                                base, RowKinds::kScalingSeries, scene.has_color);
+  size_t next_series = 0;
+  for (size_t d = 0; d < per_row.size(); ++d) {
+    if (condition.experiment.descriptors[d].scaling_series != nullptr) {
+      rows.push_back(std::move(series[next_series++]));
+      continue;
+    }
+    TrialRow scene_row = base;
+    scene_row.descriptor = condition.experiment.descriptors[d].label;
+    rows.push_back(SelectSceneRow(per_row[d], file.object, truth_cluster, scene_row));
+  }
+  for (TrialRow& row : detections) rows.push_back(std::move(row));
   return rows;
 }
 
@@ -480,13 +643,29 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
   std::vector<TestCase> plan;
   for (size_t c = 0; c < conditions.size(); ++c) {
     const ExperimentOptions& condition_options = conditions[c].experiment.options;
+    const std::vector<SceneFileOptions>& scene_files = condition_options.scenes.files;
+    for (size_t f = 0; f < scene_files.size(); ++f) {
+      size_t truth = TestCase::kNoObject;
+      if (!scene_files[f].object.empty()) {
+        const auto it =
+            std::find_if(catalog.objects.begin(), catalog.objects.end(),
+                         [&](const ObjectModel& o) { return o.id == scene_files[f].object; });
+        if (it == catalog.objects.end())
+          throw InputError(fmt::format(
+              "{}: scenes.files[{}].object: expected an object of the dataset, found '{}'",
+              experiment.config_path, f, scene_files[f].object));
+        truth = static_cast<size_t>(it - catalog.objects.begin());
+      }
+      plan.push_back({c, truth, static_cast<int>(f), ViewPoint{}, true});
+    }
+    if (!scene_files.empty()) continue;  // captures replace the rendered test views
     for (size_t o = 0; o < catalog.objects.size(); ++o) {
       // Test views do not depend on the condition unless it changes the test options: every
       // condition sees the same views (paired comparisons).
       Rng rng = MakeRng(condition_options.seed, {"views", "test", catalog.objects[o].id});
       const std::vector<ViewPoint> views = condition_options.test.Generate(rng);
       for (size_t v = 0; v < views.size(); ++v)
-        plan.push_back({c, o, static_cast<int>(v), views[v]});
+        plan.push_back({c, o, static_cast<int>(v), views[v], false});
     }
   }
   result.test_cases_total = plan.size();
@@ -660,6 +839,17 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
       const TestCase& test = plan[index];
       const ConditionState& condition = conditions[test.condition];
       const ExperimentOptions& condition_options = condition.experiment.options;
+      if (test.scene) {
+        TrialRow base;
+        base.trial = static_cast<int64_t>(index);
+        base.condition = condition.values;
+        base.view = test.view;
+        std::vector<TrialRow> rows = RunSceneCase(condition, catalog, models, test, base);
+        if (journal) journal->Record(base.trial, rows);
+        case_rows[index] = std::move(rows);
+        progress.Advance();
+        continue;
+      }
       const ObjectModel& object = catalog.objects[test.object];
       const std::string view_name = std::to_string(test.view);
 
@@ -687,8 +877,9 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
         observation.points = std::move(surface.points);
         observation.id = fmt::format("{}/test/{}", object.id, test.view);
         base.points = observation.points.size();
-        std::vector<TrialRow> rows = RunDescriptors(condition, catalog, models, test, observation,
-                                                    surface.cam_from_model, base);
+        std::vector<TrialRow> rows =
+            RunDescriptors(condition, catalog, models, test, observation,
+                           std::optional<Pose>(surface.cam_from_model), base);
         if (journal) journal->Record(base.trial, rows);
         case_rows[index] = std::move(rows);
         progress.Advance();
@@ -704,7 +895,11 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
       Timer timer;
       Rng before = MakeRng(options.seed, {"perturb-before", object.id, view_name});
       condition.experiment.perturb->BeforeRender(&setup, &record, before);
-      renderer->Render(object, setup.cam_from_model, setup.lighting, &clean);
+      // Like the perturbations', the scene's draws do not name the condition: every condition
+      // places the same distractors (where their views allow it).
+      Rng scene_rng = MakeRng(options.seed, {"test-scene", object.id, view_name});
+      ComposeTestView(*renderer, catalog.objects, test.object, setup.cam_from_model, setup.lighting,
+                      condition_options.test_scene, scene_rng, &clean);
       clean.object_id = object.id;
       const RenderedView* view = &clean;
       if (!condition.experiment.perturb->empty()) {
@@ -728,8 +923,8 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
                        fmt::format("{}/c{}/{}/test_{:04d}", settings.views_folder, test.condition,
                                    object.id, test.view));
       }
-      std::vector<TrialRow> rows =
-          RunDescriptors(condition, catalog, models, test, observation, setup.cam_from_model, base);
+      std::vector<TrialRow> rows = RunDescriptors(condition, catalog, models, test, observation,
+                                                  std::optional<Pose>(setup.cam_from_model), base);
       if (journal) journal->Record(base.trial, rows);
       case_rows[index] = std::move(rows);
       progress.Advance();

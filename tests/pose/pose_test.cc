@@ -652,3 +652,32 @@ TEST(PoseOptionsTest, CheckRejectsBadValues) {
 
 }  // namespace
 }  // namespace evalrun
+
+namespace evalrun {
+namespace {
+
+TEST(RollStartsTest, TurnsAboutTheRayThroughTheCentroid) {
+  const Pose initial(
+      Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix(),
+      Eigen::Vector3d(0.05, -0.1, 0.9));
+  const Eigen::Vector3f centroid(0.1f, -0.05f, 0.85f);
+  const std::vector<Pose> starts = RollStarts(initial, centroid, 4);
+  ASSERT_EQ(starts.size(), 4u);
+  EXPECT_NEAR((starts[0].ToMatrix() - initial.ToMatrix()).norm(), 0, 1e-12);
+  const Eigen::Vector3d c = centroid.cast<double>();
+  const Eigen::Vector3d model_point = initial.Inverse() * c;  // the model point seen at c
+  for (size_t k = 0; k < starts.size(); ++k) {
+    // The object stays where it was seen ...
+    EXPECT_NEAR((starts[k] * model_point - c).norm(), 0, 1e-9);
+    // ... turned by k quarter turns about the camera ray through it.
+    const Eigen::AngleAxisd turn(starts[k].rotation * initial.rotation.transpose());
+    EXPECT_NEAR(turn.angle(), k == 3 ? M_PI / 2 : M_PI / 2 * static_cast<double>(k), 1e-9);
+    if (k > 0) {
+      EXPECT_NEAR(std::abs(turn.axis().dot(c.normalized())), 1, 1e-9);
+    }
+  }
+  EXPECT_EQ(RollStarts(initial, centroid, 1).size(), 1u);
+}
+
+}  // namespace
+}  // namespace evalrun

@@ -103,6 +103,11 @@ void ExpectSameRow(const TrialRow& a, const TrialRow& b) {
   EXPECT_SAME_DOUBLE(a.t_feature_ms, b.t_feature_ms);
   EXPECT_SAME_DOUBLE(a.t_match_ms, b.t_match_ms);
   EXPECT_SAME_DOUBLE(a.t_pose_ms, b.t_pose_ms);
+  EXPECT_EQ(a.cluster, b.cluster);
+  EXPECT_SAME_DOUBLE(a.icp_rmse_mm, b.icp_rmse_mm);
+  ASSERT_EQ(a.est_pose.size(), b.est_pose.size());
+  for (size_t i = 0; i < a.est_pose.size(); ++i) EXPECT_SAME_DOUBLE(a.est_pose[i], b.est_pose[i]);
+  EXPECT_EQ(a.detection, b.detection);
   EXPECT_EQ(a.status, b.status);
   EXPECT_EQ(a.message, b.message);
 }
@@ -142,6 +147,9 @@ TrialRow AwkwardRow(int64_t trial, const std::string& descriptor, std::vector<js
   r.t_feature_ms = 1e-7;
   r.t_match_ms = 42.000000000000007;
   r.t_pose_ms = 6.02214076e23;
+  r.cluster = 3;
+  r.icp_rmse_mm = 1.0 / 3.0;
+  for (int i = 0; i < 12; ++i) r.est_pose.push_back(0.1 * i + 1.0 / 7.0 - (i == 5 ? 1e-300 : 0));
   r.status = "refine_failed";
   r.message = "icp diverged";
   return r;

@@ -1,0 +1,65 @@
+#include "report/bop_export.h"
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include <fmt/format.h>
+#include <Eigen/SVD>
+
+#include "report/bop.h"
+#include "util/error.h"
+
+namespace evalrun {
+
+std::vector<std::string> WriteBopResults(const std::string& folder, const Experiment& experiment,
+                                         const Catalog& catalog,
+                                         const std::vector<TrialRow>& rows) {
+  std::map<std::string, int> bop_id;
+  for (size_t o = 0; o < catalog.objects.size(); ++o)
+    bop_id[catalog.objects[o].id] =
+        catalog.objects[o].bop_obj_id > 0 ? catalog.objects[o].bop_obj_id : static_cast<int>(o) + 1;
+  const std::vector<std::vector<nlohmann::json>> conditions =
+      SweepConditions(experiment.options.sweep);
+  std::map<std::vector<nlohmann::json>, int> condition_index;
+  for (size_t c = 0; c < conditions.size(); ++c)
+    condition_index[conditions[c]] = static_cast<int>(c);
+  const bool scenes = !experiment.options.scenes.files.empty();
+
+  std::vector<std::string> written;
+  for (const DescriptorEntry& entry : experiment.descriptors) {
+    std::vector<BopEstimate> estimates;
+    for (const TrialRow& row : rows) {
+      if (row.detection || row.descriptor != entry.label || row.est_pose.size() != 12) continue;
+      if (row.status != "ok" && row.status != "refine_failed" && row.status != "unscored") continue;
+      const auto object = bop_id.find(row.predicted_object);
+      const auto condition = condition_index.find(row.condition);
+      if (object == bop_id.end() || condition == condition_index.end()) continue;
+      BopEstimate estimate;
+      estimate.scene_id = condition->second;
+      estimate.im_id = scenes ? row.view : static_cast<int>(row.trial);
+      estimate.obj_id = object->second;
+      estimate.score = std::isnan(row.inlier_fraction) ? 1.0 : row.inlier_fraction;
+      Eigen::Matrix3d r;
+      for (int i = 0; i < 9; ++i) r(i / 3, i % 3) = row.est_pose[static_cast<size_t>(i)];
+      // est_pose went through text: re-orthonormalise so the writer's rotation check holds.
+      const Eigen::JacobiSVD<Eigen::Matrix3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      estimate.cam_from_model.rotation = svd.matrixU() * svd.matrixV().transpose();
+      estimate.cam_from_model.translation =
+          Eigen::Vector3d(row.est_pose[9], row.est_pose[10], row.est_pose[11]);
+      estimate.time_s = (row.t_feature_ms + row.t_match_ms + row.t_pose_ms) / 1000.0;
+      estimates.push_back(estimate);
+    }
+    if (estimates.empty()) continue;
+    SumTimesPerImage(&estimates);  // BOP wants one time per image
+    std::error_code ec;
+    std::filesystem::create_directories(folder + "/bop", ec);
+    const std::string path =
+        fmt::format("{}/bop/evalrun-{}_{}-test.csv", folder, entry.label, experiment.options.name);
+    WriteBopCsv(path, estimates);
+    written.push_back(path);
+  }
+  return written;
+}
+
+}  // namespace evalrun

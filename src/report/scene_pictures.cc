@@ -1,0 +1,97 @@
+#include "report/scene_pictures.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+
+#include <fmt/format.h>
+
+#include "report/pose_overlay.h"
+#include "runner/scene_source.h"
+#include "util/error.h"
+#include "util/log.h"
+
+namespace evalrun {
+namespace {
+
+// Enough points for a closed silhouette at Kinect resolution, few enough to draw fast.
+constexpr size_t kOutlinePoints = 6000;
+
+std::vector<Eigen::Vector3f> OutlinePoints(const ObjectModel& object) {
+  const std::vector<Eigen::Vector3f>& all = object.mesh.positions;
+  const size_t stride = std::max<size_t>(1, all.size() / kOutlinePoints);
+  std::vector<Eigen::Vector3f> points;
+  for (size_t i = 0; i < all.size(); i += stride) points.push_back(all[i]);
+  return points;
+}
+
+// File-name safe: a row label may hold any character.
+std::string SafeName(std::string name) {
+  for (char& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') c = '_';
+  return name;
+}
+
+}  // namespace
+
+std::vector<std::string> WriteScenePictures(const std::string& folder, const Experiment& experiment,
+                                            const Catalog& catalog,
+                                            const std::vector<TrialRow>& rows) {
+  const SceneSourceOptions& scenes = experiment.options.scenes;
+  std::vector<std::string> written;
+  if (scenes.files.empty() || !scenes.pictures) return written;
+  const std::vector<std::vector<nlohmann::json>> conditions =
+      SweepConditions(experiment.options.sweep);
+  const std::string config_dir =
+      std::filesystem::path(experiment.config_path).parent_path().string();
+  std::map<std::string, size_t> object_index;
+  for (size_t o = 0; o < catalog.objects.size(); ++o) object_index[catalog.objects[o].id] = o;
+  std::map<size_t, std::vector<Eigen::Vector3f>> outline;
+  auto points_of = [&](size_t o) -> const std::vector<Eigen::Vector3f>& {
+    auto it = outline.find(o);
+    if (it == outline.end()) it = outline.emplace(o, OutlinePoints(catalog.objects[o])).first;
+    return it->second;
+  };
+  std::error_code ec;
+  std::filesystem::create_directories(folder + "/pictures", ec);
+  for (size_t f = 0; f < scenes.files.size(); ++f) {
+    const SceneFileOptions& file = scenes.files[f];
+    LoadedScene scene;
+    try {
+      scene = LoadScene(file, config_dir);
+    } catch (const InputError&) {
+      continue;
+    }
+    const std::optional<Pose> truth = TruthPose(file);
+    const auto truth_object = object_index.find(file.object);
+    for (const TrialRow& row : rows) {
+      if (row.detection || row.view != static_cast<int>(f)) continue;
+      const size_t condition = static_cast<size_t>(
+          std::find(conditions.begin(), conditions.end(), row.condition) - conditions.begin());
+      std::vector<OverlayPose> poses;
+      if (truth && truth_object != object_index.end())
+        poses.push_back({points_of(truth_object->second), *truth, {40, 220, 40}, "truth"});
+      const auto predicted = object_index.find(row.predicted_object);
+      std::string label = fmt::format("{}: {}", row.descriptor, row.status);
+      if (row.est_pose.size() == 12 && predicted != object_index.end()) {
+        Pose estimate;
+        for (int i = 0; i < 9; ++i)
+          estimate.rotation(i / 3, i % 3) = row.est_pose[static_cast<size_t>(i)];
+        estimate.translation = Eigen::Vector3d(row.est_pose[9], row.est_pose[10], row.est_pose[11]);
+        label = fmt::format("{}: {} ({})", row.descriptor, row.predicted_object, row.status);
+        poses.push_back({points_of(predicted->second), estimate, {255, 140, 0}, label});
+      } else {
+        // No pose to draw: the label alone says what the row found.
+        poses.push_back({{}, Pose{}, {255, 140, 0}, label});
+      }
+      const std::string path = fmt::format("{}/pictures/scene{:03d}_c{}_{}.png", folder, f,
+                                           condition, SafeName(row.descriptor));
+      WritePoseOverlayPng(path, scene.view.intrinsics, scene.view.rgb, poses);
+      written.push_back(path);
+    }
+  }
+  Log(LogLevel::kInfo, "pictures: {} written under {}/pictures", written.size(), folder);
+  return written;
+}
+
+}  // namespace evalrun
