@@ -1,5 +1,7 @@
 #include "pose/verify.h"
 
+#include "config/document.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -11,6 +13,11 @@ void VerifyOptions::Check() const {
   CheckPositive("inlier_distance_mm", inlier_distance_mm);
   CheckRange("min_inlier_fraction", min_inlier_fraction, 0, 1);
   CheckRange("max_points", max_points, 0, 1e9);
+  try {
+    render_compare.Check();
+  } catch (const OptionError& e) {
+    throw OptionError(JoinKey("render_compare", e.key()), e.what());
+  }
 }
 
 Verification VerifyPose(const PointSet& observed, const PoseModel& model,

@@ -10,6 +10,7 @@
 #include "config/fields.h"
 #include "geometry/pose.h"
 #include "pose/pose_model.h"
+#include "pose/render_compare.h"
 #include "preprocess/point_set.h"
 #include "render/camera.h"
 
@@ -21,6 +22,7 @@ struct VerifyOptions {
   double inlier_distance_mm = 5;
   double min_inlier_fraction = 0;
   int max_points = 5000;
+  RenderCompareOptions render_compare;
 
   template <class V>
   void VisitFields(V& v) {
@@ -31,6 +33,8 @@ struct VerifyOptions {
     v("min_inlier_fraction", min_inlier_fraction,
       "poses with a smaller inlier fraction are rejected; 0 records the fraction, never rejects");
     v("max_points", max_points, "observed points checked (an evenly strided subsample); 0: all");
+    v("render_compare", render_compare,
+      "render-and-compare verification of the final pose (photometric + geometric difference)");
   }
   void Check() const;
 };

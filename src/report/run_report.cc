@@ -38,6 +38,7 @@ const std::vector<std::string> kTrailingColumns = {"object",
                                                    "yaw_err_deg",
                                                    "pose_ok",
                                                    "inlier_fraction",
+                                                   "render_score",
                                                    "icp_iterations",
                                                    "yaw_confidence",
                                                    "loc",
@@ -137,6 +138,7 @@ std::string TrialsCsv(const std::vector<TrialRow>& rows, const std::vector<Sweep
                              Number(r.yaw_err_deg),
                              std::string(r.pose_ok ? "1" : "0"),
                              Number(r.inlier_fraction),
+                             Number(r.render_score),
                              std::to_string(r.icp_iterations),
                              Number(r.yaw_confidence),
                              std::to_string(r.loc),
@@ -246,6 +248,7 @@ std::vector<TrialRow> ReadTrialsCsv(const std::string& path, const std::vector<S
     r.yaw_err_deg = number();
     r.pose_ok = boolean();
     r.inlier_fraction = number();
+    r.render_score = number();
     r.icp_iterations = static_cast<int>(integer());
     r.yaw_confidence = number();
     r.loc = static_cast<int>(integer());
@@ -304,8 +307,19 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
     // criterion) over the pose-scored trials.
     size_t localised = 0, located = 0, yaw_scored = 0, yaw_within_30 = 0, yaw_mirrored = 0;
     std::vector<double> winnr, winsz, integrity;
+    // Verification against the truth: how many wrong predictions it withdrew (false positives
+    // rejected) and how many right ones (true positives lost).
+    size_t wrong = 0, wrong_rejected = 0, right = 0, right_rejected = 0;
+    std::vector<double> render_scores;
     for (const TrialRow* row : groups[g]) {
       scores.push_back(row->Score());
+      if (row->status != "failed" && !row->predicted_object.empty()) {
+        const bool is_right = row->predicted_object == row->object;
+        const bool withdrawn = row->status == "rejected";
+        (is_right ? right : wrong) += 1;
+        (is_right ? right_rejected : wrong_rejected) += withdrawn ? 1 : 0;
+      }
+      if (!std::isnan(row->render_score)) render_scores.push_back(row->render_score);
       if (row->loc >= 0) {
         ++localised;
         if (row->loc == 1) {
@@ -364,6 +378,13 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
                          {"feature", TimeJson(feature)},
                          {"match", TimeJson(match)},
                          {"pose", TimeJson(pose)}}}};
+    if (rejected > 0 || !render_scores.empty()) {
+      row["verification"] = {{"wrong_predictions", wrong},
+                             {"false_positive_rejection_rate", Share(wrong_rejected, wrong)},
+                             {"right_predictions", right},
+                             {"true_positive_loss_rate", Share(right_rejected, right)},
+                             {"render_score", StatsJson(Summarize(render_scores), false)}};
+    }
     if (localised > 0) {
       auto mean = [](const std::vector<double>& v) {
         return nlohmann::json{

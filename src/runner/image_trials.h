@@ -39,7 +39,7 @@ struct LocalisationOptions {
   // What pose.initial "yaw_vote" describes: the best candidate's peak window (the window
   // position that voted highest, before growing), its grown window (more of the object, more
   // background), or the object's mask pixels (segmentation given). On configs/cch_yaw.json:
-  // mean yaw error 14.4 / 27.1 / 4.2 degrees (the paper: 14 after its search).
+  // mean yaw error 16.0 / 32.8 / 4.2 degrees with its two distractor objects (the paper: 14).
   enum class YawQuery { kPeakWindow, kGrownWindow, kMask };
   YawQuery yaw_query = YawQuery::kPeakWindow;
 

@@ -69,6 +69,7 @@ nlohmann::json TrialRow::ToJson() const {
                         {"yaw_err_deg", Number(yaw_err_deg)},
                         {"pose_ok", pose_ok},
                         {"inlier_fraction", Number(inlier_fraction)},
+                        {"render_score", Number(render_score)},
                         {"icp_iterations", icp_iterations},
                         {"yaw_confidence", Number(yaw_confidence)},
                         {"loc", loc},
@@ -111,6 +112,7 @@ TrialRow TrialRow::FromJson(const nlohmann::json& j) {
   row.yaw_err_deg = NumberFrom(j.at("yaw_err_deg"));
   row.pose_ok = j.at("pose_ok").get<bool>();
   row.inlier_fraction = NumberFrom(j.at("inlier_fraction"));
+  row.render_score = NumberFrom(j.at("render_score"));
   row.icp_iterations = j.at("icp_iterations").get<int>();
   row.yaw_confidence = NumberFrom(j.at("yaw_confidence"));
   row.loc = j.at("loc").get<int>();

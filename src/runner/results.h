@@ -36,6 +36,9 @@ struct TrialRow {
   double yaw_err_deg = kNaN;  // the turn about the model's vertical (z) only
   bool pose_ok = false;
   double inlier_fraction = kNaN;  // verification score
+  // Render-and-compare verification (verify.render_compare): the score in [0, 1], higher is
+  // better (NaN when not run).
+  double render_score = kNaN;
   int icp_iterations = 0;
   // Yaw estimation (CCH, Ekvall et al. 2003): C = (mu_max - mu_avg) / (mu_2nd - mu_avg) of the
   // yaw vote, higher is more certain; NaN for other pipelines.

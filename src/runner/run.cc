@@ -20,6 +20,7 @@
 #include "metrics/model_distance.h"
 #include "metrics/score.h"
 #include "pose/estimate.h"
+#include "pose/render_compare.h"
 #include "preprocess/backproject.h"
 #include "preprocess/pipeline.h"
 #include "preprocess/view_io.h"
@@ -228,13 +229,14 @@ class Journal {
 // (test.object kNoObject: a scene without ground truth) or pose, the rows record what was
 // predicted and leave the scores at their defaults (a known object without a pose scores the
 // recognition only). `has_color` false (a capture without colour) fails the rows of descriptors
-// that read colour.
+// that read colour. `renderer` (the trial thread's) re-renders the final pose for
+// verify.render_compare; null (whole-object observations, scenes) skips that check.
 std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Catalog& catalog,
                                      const ObjectModels& models, const TestCase& test,
                                      const Observation& observation,
                                      const std::optional<Pose>& gt_cam_from_model,
                                      const TrialRow& base, RowKinds kinds = RowKinds::kAll,
-                                     bool has_color = true) {
+                                     bool has_color = true, Renderer* renderer = nullptr) {
   const ExperimentOptions& options = condition.experiment.options;
   const bool has_truth = test.object != TestCase::kNoObject;
   const std::string truth_id = has_truth ? catalog.objects[test.object].id : std::string();
@@ -494,6 +496,27 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
                                   verification.inlier_fraction, options.verify.min_inlier_fraction);
         rows.push_back(std::move(row));
         continue;
+      }
+      const RenderCompareOptions& compare = options.verify.render_compare;
+      if (compare.enabled && renderer != nullptr && observation.view != nullptr) {
+        // The predicted model under the training light: the scene's light is not known.
+        timer.Restart();
+        thread_local RenderedView hypothesis;
+        renderer->Render(catalog.objects[static_cast<size_t>(label.object)], refined.cam_from_model,
+                         options.lighting, &hypothesis);
+        const RenderComparison comparison =
+            CompareRendering(*observation.view, observation.view->mask, hypothesis, compare);
+        row.render_score = comparison.score;
+        row.t_pose_ms += timer.ElapsedMs();
+        if (!comparison.accepted) {
+          row.status = "rejected";
+          row.message = fmt::format(
+              "render-and-compare score {:.3f} (geometric {:.3f}, photometric {:.3f}) below "
+              "verify.render_compare.min_score {}",
+              comparison.score, comparison.geometric, comparison.photometric, compare.min_score);
+          rows.push_back(std::move(row));
+          continue;
+        }
       }
       score(&row, ranked, refined.cam_from_model);
     } catch (const DescriptorError& e) {
@@ -924,7 +947,8 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
                                    object.id, test.view));
       }
       std::vector<TrialRow> rows = RunDescriptors(condition, catalog, models, test, observation,
-                                                  std::optional<Pose>(setup.cam_from_model), base);
+                                                  std::optional<Pose>(setup.cam_from_model), base,
+                                                  RowKinds::kAll, true, renderer.get());
       if (journal) journal->Record(base.trial, rows);
       case_rows[index] = std::move(rows);
       progress.Advance();

@@ -14,6 +14,7 @@
 #include "dataset/primitives.h"
 #include "geometry/test_shapes.h"
 #include "pose/estimate.h"
+#include "pose/render_compare.h"
 #include "pose/scaling_series.h"
 #include "util/error.h"
 
@@ -677,6 +678,68 @@ TEST(RollStartsTest, TurnsAboutTheRayThroughTheCentroid) {
     }
   }
   EXPECT_EQ(RollStarts(initial, centroid, 1).size(), 1u);
+}
+
+}  // namespace
+}  // namespace evalrun
+
+namespace evalrun {
+namespace {
+
+// A 40 x 30 view with a 20 x 10 block of colour `rgb` at depth `z`, starting at column x0.
+RenderedView BlockView(int x0, float z, Rgb8 rgb) {
+  RenderedView view;
+  view.intrinsics.width = 40;
+  view.intrinsics.height = 30;
+  view.intrinsics.cx = 19.5;
+  view.intrinsics.cy = 14.5;
+  const size_t pixels = 40 * 30;
+  view.rgb.assign(pixels * 3, 0);
+  view.depth.assign(pixels, 0.0f);
+  view.mask.assign(pixels, 0);
+  for (int y = 10; y < 20; ++y)
+    for (int x = x0; x < x0 + 20; ++x) {
+      const size_t i = static_cast<size_t>(y) * 40 + x;
+      view.depth[i] = z;
+      view.mask[i] = 255;
+      for (int c = 0; c < 3; ++c) view.rgb[3 * i + c] = rgb[c];
+    }
+  return view;
+}
+
+TEST(RenderCompareTest, GeometricAndPhotometricParts) {
+  RenderCompareOptions options;
+  options.enabled = true;
+  const RenderedView seen = BlockView(10, 0.8f, {200, 40, 40});
+  const RenderComparison same = CompareRendering(seen, seen.mask, seen, options);
+  EXPECT_DOUBLE_EQ(same.geometric, 1.0);
+  EXPECT_DOUBLE_EQ(same.photometric, 1.0);
+  EXPECT_DOUBLE_EQ(same.score, 1.0);
+  EXPECT_EQ(same.union_pixels, 200u);
+  // Half the brightness, same chromaticity: the renderer's light need not match the scene's.
+  EXPECT_DOUBLE_EQ(
+      CompareRendering(seen, seen.mask, BlockView(10, 0.8f, {100, 20, 20}), options).photometric,
+      1.0);
+  // Same surface, another colour (a look-alike of other print): photometric 0, score 0.5.
+  const RenderComparison green =
+      CompareRendering(seen, seen.mask, BlockView(10, 0.8f, {40, 200, 40}), options);
+  EXPECT_DOUBLE_EQ(green.geometric, 1.0);
+  EXPECT_DOUBLE_EQ(green.photometric, 0.0);
+  EXPECT_DOUBLE_EQ(green.score, 0.5);
+  // 5 cm behind: no pixel agrees in depth.
+  EXPECT_DOUBLE_EQ(
+      CompareRendering(seen, seen.mask, BlockView(10, 0.85f, {200, 40, 40}), options).score, 0.0);
+  // Shifted by half its width: 100 of 300 union pixels overlap.
+  const RenderComparison shifted =
+      CompareRendering(seen, seen.mask, BlockView(20, 0.8f, {200, 40, 40}), options);
+  EXPECT_NEAR(shifted.geometric, 100.0 / 300.0, 1e-12);
+  EXPECT_TRUE(shifted.accepted);  // min_score 0 records only
+  // 0.5 * 1/3 + 0.5 * 1 (the overlap has the right colour) = 0.667.
+  EXPECT_NEAR(shifted.score, 0.5 / 3 + 0.5, 1e-12);
+  options.min_score = 0.7;
+  EXPECT_FALSE(
+      CompareRendering(seen, seen.mask, BlockView(20, 0.8f, {200, 40, 40}), options).accepted);
+  EXPECT_TRUE(CompareRendering(seen, seen.mask, seen, options).accepted);
 }
 
 }  // namespace

@@ -91,6 +91,7 @@ void ExpectSameRow(const TrialRow& a, const TrialRow& b) {
   EXPECT_SAME_DOUBLE(a.adds_mm, b.adds_mm);
   EXPECT_EQ(a.pose_ok, b.pose_ok);
   EXPECT_SAME_DOUBLE(a.inlier_fraction, b.inlier_fraction);
+  EXPECT_SAME_DOUBLE(a.render_score, b.render_score);
   EXPECT_EQ(a.icp_iterations, b.icp_iterations);
   EXPECT_SAME_DOUBLE(a.yaw_err_deg, b.yaw_err_deg);
   EXPECT_SAME_DOUBLE(a.yaw_confidence, b.yaw_confidence);
@@ -135,6 +136,7 @@ TrialRow AwkwardRow(int64_t trial, const std::string& descriptor, std::vector<js
   r.adds_mm = 1.7976931348623157e308;
   r.pose_ok = true;
   r.inlier_fraction = kNaN;
+  r.render_score = 0.1 + 0.7;
   r.icp_iterations = 17;
   r.yaw_err_deg = 1.0 / 7.0;
   r.yaw_confidence = std::numeric_limits<double>::infinity();  // a one-mode yaw vote
