@@ -43,10 +43,15 @@ struct MetricsOptions {
   SuccessThresholds success;
   int top_k = 5;
   int max_model_points = 10000;
+  bool truth_distance = false;
 
   template <class V>
   void VisitFields(V& v) {
     v("success", success, "when a pose estimate counts as a success");
+    v("truth_distance", truth_distance,
+      "also record each trial's descriptor distance to the nearest training view of the true "
+      "object (trials.csv truth_distance; the VCSH paper's Fig. 11 plots it against lux); "
+      "the nearest-neighbour distance, also for classifier rows; one more search per trial");
     v("top_k", top_k, "recognition is also reported as top-1 .. top-k rates");
     v("max_model_points", max_model_points,
       "model points for ADD / ADD-S (mesh vertices, evenly strided down to this many)");

@@ -257,8 +257,14 @@ std::vector<std::string> WritePlots(const json& summary, const std::string& fold
     std::string file_axis = names[a];
     for (char& c : file_axis)
       if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.') c = '_';
-    for (const char* metric :
-         {"recognition_rate", "pose_success_rate", "rot_err_deg", "trans_err_mm"}) {
+    std::vector<std::string> metrics = {"recognition_rate", "pose_success_rate", "rot_err_deg",
+                                        "trans_err_mm"};
+    // Recorded on request only (metrics.truth_distance): the VCSH paper's Fig. 11.
+    const json& rows = summary.at("rows");
+    if (std::any_of(rows.begin(), rows.end(),
+                    [](const json& row) { return row.contains("truth_distance"); }))
+      metrics.push_back("truth_distance");
+    for (const std::string& metric : metrics) {
       const std::string path =
           (folder.empty() ? "" : folder + "/") + metric + "_vs_" + file_axis + ".svg";
       WriteFileAtomic(path, PlotSvg(summary, metric, keys[a]));

@@ -31,6 +31,7 @@ const std::vector<std::string> kTrailingColumns = {"object",
                                                    "rank",
                                                    "correct",
                                                    "match_distance",
+                                                   "truth_distance",
                                                    "rot_err_deg",
                                                    "trans_err_mm",
                                                    "add_mm",
@@ -131,6 +132,7 @@ std::string TrialsCsv(const std::vector<TrialRow>& rows, const std::vector<Sweep
                              std::to_string(r.rank),
                              std::string(r.correct ? "1" : "0"),
                              Number(r.match_distance),
+                             Number(r.truth_distance),
                              Number(r.rot_err_deg),
                              Number(r.trans_err_mm),
                              Number(r.add_mm),
@@ -241,6 +243,7 @@ std::vector<TrialRow> ReadTrialsCsv(const std::string& path, const std::vector<S
     r.rank = static_cast<int>(integer());
     r.correct = boolean();
     r.match_distance = number();
+    r.truth_distance = number();
     r.rot_err_deg = number();
     r.trans_err_mm = number();
     r.add_mm = number();
@@ -310,7 +313,7 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
     // Verification against the truth: how many wrong predictions it withdrew (false positives
     // rejected) and how many right ones (true positives lost).
     size_t wrong = 0, wrong_rejected = 0, right = 0, right_rejected = 0;
-    std::vector<double> render_scores;
+    std::vector<double> render_scores, truth_distances;
     for (const TrialRow* row : groups[g]) {
       scores.push_back(row->Score());
       if (row->status != "failed" && !row->predicted_object.empty()) {
@@ -320,6 +323,7 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
         (is_right ? right_rejected : wrong_rejected) += withdrawn ? 1 : 0;
       }
       if (!std::isnan(row->render_score)) render_scores.push_back(row->render_score);
+      if (!std::isnan(row->truth_distance)) truth_distances.push_back(row->truth_distance);
       if (row->loc >= 0) {
         ++localised;
         if (row->loc == 1) {
@@ -378,6 +382,8 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
                          {"feature", TimeJson(feature)},
                          {"match", TimeJson(match)},
                          {"pose", TimeJson(pose)}}}};
+    if (!truth_distances.empty())
+      row["truth_distance"] = StatsJson(Summarize(truth_distances), false);
     if (rejected > 0 || !render_scores.empty()) {
       row["verification"] = {{"wrong_predictions", wrong},
                              {"false_positive_rejection_rate", Share(wrong_rejected, wrong)},

@@ -357,6 +357,7 @@ MetricInfo ParseMetric(const std::string& metric) {
       {"localisation.int", "object share in the window", "-", {"mean"}, 2, true},
       {"localisation.winnr", "rank of the right window", "-", {"mean"}, 2},
       {"add_mm", "ADD", "mm", {"median", "mean"}, 1},
+      {"truth_distance", "distance to the true object's nearest view", "-", {"median", "mean"}, 3},
       {"time_ms.feature", "feature time", "ms", {"median", "mean", "p95"}, 2},
       {"time_ms.match", "match time", "ms", {"median", "mean", "p95"}, 2},
       {"time_ms.pose", "pose time", "ms", {"median", "mean", "p95"}, 2},
@@ -413,7 +414,7 @@ MetricInfo ParseMetric(const std::string& metric) {
       "metric: expected recognition_rate, pose_success_rate, rot_err_deg[.mean|.median|.rmse], "
       "trans_err_mm[.mean|.median|.rmse], yaw_err_deg[.mean|.median|.rmse], "
       "yaw_within_30_rate, yaw_mirror_rate, loc_rate, localisation.{winnr|winsz|int}, "
-      "add_mm[.mean|.median] or "
+      "add_mm[.mean|.median], truth_distance[.mean|.median] or "
       "time_ms.{feature|match|pose|render}[.mean|.median|.p95], found \"" +
       metric + "\"");
 }

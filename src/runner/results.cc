@@ -62,6 +62,7 @@ nlohmann::json TrialRow::ToJson() const {
                         {"rank", rank},
                         {"correct", correct},
                         {"match_distance", Number(match_distance)},
+                        {"truth_distance", Number(truth_distance)},
                         {"rot_err_deg", Number(rot_err_deg)},
                         {"trans_err_mm", Number(trans_err_mm)},
                         {"add_mm", Number(add_mm)},
@@ -105,6 +106,7 @@ TrialRow TrialRow::FromJson(const nlohmann::json& j) {
   row.rank = j.at("rank").get<int>();
   row.correct = j.at("correct").get<bool>();
   row.match_distance = NumberFrom(j.at("match_distance"));
+  row.truth_distance = NumberFrom(j.at("truth_distance"));
   row.rot_err_deg = NumberFrom(j.at("rot_err_deg"));
   row.trans_err_mm = NumberFrom(j.at("trans_err_mm"));
   row.add_mm = NumberFrom(j.at("add_mm"));

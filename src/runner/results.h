@@ -30,6 +30,9 @@ struct TrialRow {
   // (matcher.classifier lsm or svm): the classifier's score of the predicted object (higher is
   // better: LSM's |P^T z| / |z| in [0, 1], SVM's votes plus a tie-breaker below 0.5).
   double match_distance = kNaN;
+  // metrics.truth_distance: the distance to the true object's nearest training view (lower is
+  // better; the VCSH paper's Fig. 11), NaN otherwise.
+  double truth_distance = kNaN;
   // Pose errors of the predicted pose against the truth, measured in the true object's frame
   // (NaN without a pose); lower is better.
   double rot_err_deg = kNaN, trans_err_mm = kNaN, add_mm = kNaN, adds_mm = kNaN;

@@ -394,6 +394,17 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
         best = matches.front();
         row.match_distance = best.distance;
       }
+      // Untimed: a measurement of the descriptor, not a stage of the pipeline.
+      if (options.metrics.truth_distance && has_truth) {
+        const std::vector<Match> per_object = matcher.Search(
+            signature.histograms, static_cast<size_t>(matcher.database().object_count()),
+            MatchGroup::kObject);
+        for (const Match& match : per_object)
+          if (static_cast<size_t>(matcher.database().label(match.entry).object) == test.object) {
+            row.truth_distance = match.distance;
+            break;
+          }
+      }
       const EntryLabel& label = matcher.database().label(best.entry);
       row.predicted_object = ranked.front();
       const TrainedDescriptor& trained = *condition.trained[d];

@@ -85,6 +85,7 @@ void ExpectSameRow(const TrialRow& a, const TrialRow& b) {
   EXPECT_EQ(a.rank, b.rank);
   EXPECT_EQ(a.correct, b.correct);
   EXPECT_SAME_DOUBLE(a.match_distance, b.match_distance);
+  EXPECT_SAME_DOUBLE(a.truth_distance, b.truth_distance);
   EXPECT_SAME_DOUBLE(a.rot_err_deg, b.rot_err_deg);
   EXPECT_SAME_DOUBLE(a.trans_err_mm, b.trans_err_mm);
   EXPECT_SAME_DOUBLE(a.add_mm, b.add_mm);
@@ -130,6 +131,7 @@ TrialRow AwkwardRow(int64_t trial, const std::string& descriptor, std::vector<js
   r.rank = 2;
   r.correct = false;
   r.match_distance = 123456789.12345679;
+  r.truth_distance = 2.0 / 3.0;
   r.rot_err_deg = std::nextafter(5.0, 6.0);
   r.trans_err_mm = 2.2250738585072014e-308;
   r.add_mm = kNaN;

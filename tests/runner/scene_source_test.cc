@@ -233,6 +233,7 @@ TEST(SceneRunTest, FindsTheRealCartonAndGoesOnPastBadScenes) {
        "object_pixel": [280, 150]}]},
     "descriptors": [{"type": "esf"}, {"type": "vcsh"}],
     "pose": {"roll_starts": 12},
+    "metrics": {"truth_distance": true},
     "verify": {"inlier_distance_mm": 10, "min_inlier_fraction": 0.5}})";
   const Experiment experiment = LoadExperiment(config, {});
   const Catalog catalog = LoadCatalog(experiment.dataset_path, experiment.options.objects);
@@ -272,7 +273,17 @@ TEST(SceneRunTest, FindsTheRealCartonAndGoesOnPastBadScenes) {
   EXPECT_NE(vcsh.message.find("needs colour"), std::string::npos) << vcsh.message;
   // Every cluster of both readable scenes has one detection row per pipeline.
   EXPECT_GE(detections.size(), 2u * 2u * 4u);
-  for (const TrialRow* row : detections) EXPECT_GE(row->cluster, 0);
+  for (const TrialRow* row : detections) {
+    EXPECT_GE(row->cluster, 0);
+    // The true object's nearest view is the best match exactly when the carton was predicted.
+    if (row->status == "failed") continue;  // described nothing
+    ASSERT_FALSE(std::isnan(row->truth_distance)) << row->descriptor << " " << row->status;
+    if (row->predicted_object == "milk") {
+      EXPECT_EQ(row->truth_distance, row->match_distance);
+    } else {
+      EXPECT_GE(row->truth_distance, row->match_distance);
+    }
+  }
 }
 
 TEST(BopExportTest, AcceptedEstimatesBecomeBopRows) {
