@@ -5,7 +5,6 @@
 #include <map>
 
 #include <fmt/format.h>
-#include <Eigen/SVD>
 
 #include "report/bop.h"
 #include "util/error.h"
@@ -30,7 +29,8 @@ std::vector<std::string> WriteBopResults(const std::string& folder, const Experi
   for (const DescriptorEntry& entry : experiment.descriptors) {
     std::vector<BopEstimate> estimates;
     for (const TrialRow& row : rows) {
-      if (row.detection || row.descriptor != entry.label || row.est_pose.size() != 12) continue;
+      const std::optional<Pose> pose = row.EstimatedPose();
+      if (row.detection || row.descriptor != entry.label || !pose) continue;
       if (row.status != "ok" && row.status != "refine_failed" && row.status != "unscored") continue;
       const auto object = bop_id.find(row.predicted_object);
       const auto condition = condition_index.find(row.condition);
@@ -40,13 +40,7 @@ std::vector<std::string> WriteBopResults(const std::string& folder, const Experi
       estimate.im_id = scenes ? row.view : static_cast<int>(row.trial);
       estimate.obj_id = object->second;
       estimate.score = std::isnan(row.inlier_fraction) ? 1.0 : row.inlier_fraction;
-      Eigen::Matrix3d r;
-      for (int i = 0; i < 9; ++i) r(i / 3, i % 3) = row.est_pose[static_cast<size_t>(i)];
-      // est_pose went through text: re-orthonormalise so the writer's rotation check holds.
-      const Eigen::JacobiSVD<Eigen::Matrix3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
-      estimate.cam_from_model.rotation = svd.matrixU() * svd.matrixV().transpose();
-      estimate.cam_from_model.translation =
-          Eigen::Vector3d(row.est_pose[9], row.est_pose[10], row.est_pose[11]);
+      estimate.cam_from_model = *pose;  // re-orthonormalised: the writer checks the rotation
       estimate.time_s = (row.t_feature_ms + row.t_match_ms + row.t_pose_ms) / 1000.0;
       estimates.push_back(estimate);
     }

@@ -73,13 +73,10 @@ std::vector<std::string> WriteScenePictures(const std::string& folder, const Exp
         poses.push_back({points_of(truth_object->second), *truth, {40, 220, 40}, "truth"});
       const auto predicted = object_index.find(row.predicted_object);
       std::string label = fmt::format("{}: {}", row.descriptor, row.status);
-      if (row.est_pose.size() == 12 && predicted != object_index.end()) {
-        Pose estimate;
-        for (int i = 0; i < 9; ++i)
-          estimate.rotation(i / 3, i % 3) = row.est_pose[static_cast<size_t>(i)];
-        estimate.translation = Eigen::Vector3d(row.est_pose[9], row.est_pose[10], row.est_pose[11]);
+      const std::optional<Pose> estimate = row.EstimatedPose();
+      if (estimate && predicted != object_index.end()) {
         label = fmt::format("{}: {} ({})", row.descriptor, row.predicted_object, row.status);
-        poses.push_back({points_of(predicted->second), estimate, {255, 140, 0}, label});
+        poses.push_back({points_of(predicted->second), *estimate, {255, 140, 0}, label});
       } else {
         // No pose to draw: the label alone says what the row found.
         poses.push_back({{}, Pose{}, {255, 140, 0}, label});

@@ -4,6 +4,8 @@
 #include <limits>
 #include <string>
 
+#include <Eigen/SVD>
+
 namespace evalrun {
 
 TrialScore TrialRow::Score() const {
@@ -22,6 +24,22 @@ TrialScore TrialRow::Score() const {
     score.errors = errors;
   }
   return score;
+}
+
+void TrialRow::SetEstimatedPose(const Pose& cam_from_model) {
+  est_pose.clear();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) est_pose.push_back(cam_from_model.rotation(r, c));
+  for (int r = 0; r < 3; ++r) est_pose.push_back(cam_from_model.translation(r));
+}
+
+std::optional<Pose> TrialRow::EstimatedPose() const {
+  if (est_pose.size() != 12) return std::nullopt;
+  Eigen::Matrix3d r;
+  for (int i = 0; i < 9; ++i) r(i / 3, i % 3) = est_pose[static_cast<size_t>(i)];
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  return Pose(svd.matrixU() * svd.matrixV().transpose(),
+              Eigen::Vector3d(est_pose[9], est_pose[10], est_pose[11]));
 }
 
 namespace {

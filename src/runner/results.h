@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -77,6 +78,11 @@ struct TrialRow {
 
   // What the aggregation counts (AggregateTrials).
   TrialScore Score() const;
+
+  // est_pose from and back to a pose. The way back re-orthonormalises the rotation (the numbers
+  // may have gone through text); nullopt when the row has no pose.
+  void SetEstimatedPose(const Pose& cam_from_model);
+  std::optional<Pose> EstimatedPose() const;
 
   // Lossless JSON form (the journal's): doubles round-trip, NaN as null.
   nlohmann::json ToJson() const;

@@ -59,15 +59,6 @@ struct TestCase {
 // Series pipeline (its own colour segmentation) once on the whole image.
 enum class RowKinds { kAll, kDescriptors, kScalingSeries };
 
-// R row-major then t, metres: the trial row's est_pose.
-std::vector<double> PoseValues(const Pose& pose) {
-  std::vector<double> values;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) values.push_back(pose.rotation(r, c));
-  for (int r = 0; r < 3; ++r) values.push_back(pose.translation(r));
-  return values;
-}
-
 // What every trial of one condition shares.
 struct ConditionState {
   Experiment experiment;
@@ -245,7 +236,7 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
   const uint64_t pose_seed = DeriveSeed(
       options.seed, {"scaling-series", has_truth ? truth_id : "scene", std::to_string(test.view)});
   auto score = [&](TrialRow* row, const std::vector<std::string>& ranked, const Pose& pose) {
-    row->est_pose = PoseValues(pose);
+    row->SetEstimatedPose(pose);
     if (!has_truth) return;
     if (!gt_cam_from_model) {
       const auto found = std::find(ranked.begin(), ranked.end(), truth_id);
@@ -317,7 +308,7 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
       std::vector<std::string> ranked;
       for (size_t o : outcome.ranked) ranked.push_back(catalog.objects[o].id);
       if (!ranked.empty()) row.predicted_object = ranked.front();
-      if (outcome.cam_from_model) row.est_pose = PoseValues(*outcome.cam_from_model);
+      if (outcome.cam_from_model) row.SetEstimatedPose(*outcome.cam_from_model);
       if (!outcome.cam_from_model) {
         fail(outcome.message);
       } else if (!outcome.accepted) {
@@ -494,7 +485,7 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
         verification = VerifyPose(PointSet{}, predicted_model, Pose{}, options.verify);
       row.icp_iterations = refined.iterations;
       if (refined.correspondences > 0) row.icp_rmse_mm = refined.rmse_mm;
-      row.est_pose = PoseValues(refined.cam_from_model);
+      row.SetEstimatedPose(refined.cam_from_model);
       if (!refined.ok) {
         row.status = "refine_failed";
         row.message = refined.message;
