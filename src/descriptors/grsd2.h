@@ -10,8 +10,9 @@ namespace evalrun {
 // GRSD2 (Kanezaki et al. 2011, Sec. III-C), 20 bins: the additive GRSD of the VOSCH paper. The
 // cloud is cut into `voxel_size` cells anchored at its centroid; each occupied voxel's surface
 // is typed from PCL's RSD principal radii measured at the voxel's centroid against the whole
-// cloud (search radius max(1 cm, voxel * sqrt(3) / 2), a sorted kd-tree so RSD's reference
-// normal is that of the point nearest the centroid): noise 0, plane 1, cylinder 2, sphere 3,
+// cloud (search radius max(1 cm, voxel * sqrt(3) / 2), RSD's reference normal that of the
+// point nearest the centroid, as with a sorted kd-tree; PCL's normal estimation and RSD
+// formulas run over an exact grid search, voxel_grid.h): noise 0, plane 1, cylinder 2, sphere 3,
 // edge 4; free cells are empty 5. T(i, j) counts every occupied voxel's 26 neighbours by
 // (its class, the neighbour's class); the bins are T's upper triangle (i <= j) row by row,
 // without symmetrising, (empty, empty) dropped. Raw counts: additive over parts of the voxel

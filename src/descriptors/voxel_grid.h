@@ -88,10 +88,12 @@ std::vector<float> Grsd2Histogram(const VoxelGrid& grid, const std::vector<int8_
 std::vector<float> C3HlacHistogram(const VoxelGrid& grid, const Eigen::Vector3d& thresholds,
                                    int form, const ReferenceMask* reference = nullptr);
 
-// Per-voxel GRSD classes from PCL's RSDEstimation at the voxel centroids against the grid's
-// points (grsd2.cc). `normals` are the grid's points' normals, in grid order (xyz[k] has
-// normals[k]); when `normal_radius` > 0 they are re-estimated over that radius instead (and
-// `normals` only fills in where a point has fewer than 3 neighbours; may be empty).
+// Per-voxel GRSD classes from RSD at the voxel centroids against the grid's points
+// (grsd2.cc): what PCL's NormalEstimation and RSDEstimation with a sorted kd-tree give, up to
+// float rounding of the covariances, computed over an exact grid search (several times
+// faster). `normals` are the grid's points' normals, in grid order (xyz[k] has normals[k]);
+// when `normal_radius` > 0 they are re-estimated over that radius instead, at the points RSD
+// reads (and `normals` only fills in where a point has fewer than 3 neighbours; may be empty).
 std::vector<int8_t> ClassifySurfaces(const VoxelGrid& grid,
                                      const std::vector<Eigen::Vector3f>& normals,
                                      const Eigen::Vector3f& viewpoint, double normal_radius,

@@ -1,9 +1,10 @@
 #pragma once
 
-// Neighbour search on a uniform grid of cubic cells (src/preprocess only). PCL's kd-tree
-// (FLANN) enters an OpenMP parallel region per query, which costs a futex system call each
-// time: ~5 us per query on these VMs, 10-15 ms per 2k-point view for outlier removal, normals
-// or clustering. A grid answers the same queries exactly, in ~0.3 us, deterministically.
+// Neighbour search on a uniform grid of cubic cells (src/preprocess, and GRSD2's normals and
+// RSD in src/descriptors). PCL's kd-tree (FLANN) enters an OpenMP parallel region per query, which
+// costs a futex system call each time: ~5 us per query on these VMs, 10-15 ms per 2k-point view for
+// outlier removal, normals or clustering. A grid answers the same queries exactly, in ~0.3 us,
+// deterministically.
 
 #include <algorithm>
 #include <cmath>

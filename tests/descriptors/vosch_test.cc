@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 #include <pcl/features/grsd.h>
+#include <pcl/features/normal_3d.h>
+#include <pcl/features/rsd.h>
 #include <pcl/search/kdtree.h>
 
 #include "descriptors/c3hlac.h"
@@ -412,6 +414,78 @@ TEST(Grsd2VsPcl, OnViewsOurGrsdWrapperAt1cmIsAlmostTheSame) {
         RelativeL1(AsPclGrsd(grsd2->Compute(o).histograms[0]), grsd->Compute(o).histograms[0]);
     std::printf("[ grsd2    ] %s: relative L1 to grsd at 1 cm %.4f\n", id, d);
     EXPECT_LT(d, 0.01) << id;
+  }
+}
+
+// GRSD2's classes the way PCL computes them (the implementation before the grid search):
+// NormalEstimation over `normal_radius` with a kd-tree, then RSDEstimation at the voxel
+// centroids with a sorted kd-tree.
+std::vector<int8_t> PclClasses(const VoxelGrid& grid, const std::vector<Eigen::Vector3f>& fallback,
+                               const Eigen::Vector3f& viewpoint, double normal_radius) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  for (const Eigen::Vector3f& p : grid.xyz) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  cloud->is_dense = true;
+  pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
+  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> estimation;
+  estimation.setInputCloud(cloud);
+  estimation.setSearchMethod(
+      pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>(false)));
+  estimation.setRadiusSearch(normal_radius);
+  const Eigen::Vector3f vp = viewpoint - grid.origin.cast<float>();
+  estimation.setViewPoint(vp.x(), vp.y(), vp.z());
+  estimation.compute(*normals);
+  for (size_t k = 0; k < normals->size(); ++k) {
+    pcl::Normal& n = (*normals)[k];
+    if (!std::isfinite(n.normal_x) || !std::isfinite(n.normal_y) || !std::isfinite(n.normal_z))
+      n = pcl::Normal(fallback[k].x(), fallback[k].y(), fallback[k].z());
+  }
+  pcl::PointCloud<pcl::PointXYZ>::Ptr centroids(new pcl::PointCloud<pcl::PointXYZ>);
+  for (const Eigen::Vector3f& c : grid.centroids)
+    centroids->push_back(pcl::PointXYZ(c.x(), c.y(), c.z()));
+  pcl::RSDEstimation<pcl::PointXYZ, pcl::Normal, pcl::PrincipalRadiiRSD> rsd;
+  rsd.setInputCloud(centroids);
+  rsd.setSearchSurface(cloud);
+  rsd.setInputNormals(normals);
+  rsd.setSearchMethod(
+      pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>(true)));
+  rsd.setRadiusSearch(descriptors_internal::SafeRsdRadius(0.01));
+  rsd.setNrSubdivisions(5);
+  rsd.setPlaneRadius(0.2);
+  pcl::PointCloud<pcl::PrincipalRadiiRSD> radii;
+  rsd.compute(radii);
+  std::vector<int8_t> classes;
+  for (const auto& r : radii) classes.push_back(vosch_internal::ClassifyRadii(r.r_min, r.r_max));
+  return classes;
+}
+
+TEST(Grsd2VsPcl, GridSearchGivesPclsNormalAndRsdClasses) {
+  // The grid search replaced PCL's kd-trees for speed; the classes must stay PCL's up to float
+  // rounding of the covariances (double here, float in PCL): at most a rare voxel whose
+  // radius sits on a class threshold may differ. Rendered views, clean and with 3 mm noise.
+  Rng rng(11);
+  for (const char* id : {"cube_red", "sphere_red", "torus_red", "die_red", "cylinder_red"}) {
+    for (double sigma : {0.0, 0.003}) {
+      Observation o = RenderObservation(id, kView);
+      for (Eigen::Vector3f& p : o.points.xyz) {
+        for (int a = 0; a < 3; ++a) {
+          // Uniform with the standard deviation sigma: enough to scatter the normals.
+          const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5;
+          p[a] += static_cast<float>(u * sigma * std::sqrt(12.0));
+        }
+      }
+      const VoxelGrid grid = vosch_internal::BuildVoxelGrid(o.points, 0.01);
+      std::vector<Eigen::Vector3f> fallback;
+      for (uint32_t i : grid.order) fallback.push_back(o.points.normals[i]);
+      const std::vector<int8_t> ours =
+          vosch_internal::ClassifySurfaces(grid, fallback, o.points.viewpoint, 0.02, 5, 0.2);
+      const std::vector<int8_t> pcl = PclClasses(grid, fallback, o.points.viewpoint, 0.02);
+      ASSERT_EQ(ours.size(), pcl.size());
+      size_t differ = 0;
+      for (size_t v = 0; v < ours.size(); ++v) differ += ours[v] != pcl[v];
+      std::printf("[ grsd2    ] %s sigma %.3f: %zu of %zu classes differ from PCL's\n", id, sigma,
+                  differ, ours.size());
+      EXPECT_LE(differ * 200, ours.size()) << id << " " << sigma;  // <= 0.5 %
+    }
   }
 }
 

@@ -130,6 +130,28 @@ TEST(Lsm, OneTrainingVectorPerObjectInManyBins) {
   EXPECT_GE(right, static_cast<int>(c.queries.size() * 9 / 10));
 }
 
+TEST(Lsm, PcaToMoreDimensionsThanTrainingVectorsKeepsTheRanking) {
+  // The synthetic study's setting: 49 objects with one vector each, PCA to d = 50 > 49 (the
+  // rank). The PCA keeps the span of the training vectors, which holds every object subspace,
+  // so P_i^T z is unchanged and only |z| shrinks by a factor common to all objects: the ranking
+  // is the uncompressed one (cosine similarity to each object's training vector).
+  const Clusters c = MakeClusters(49, 137, 1, 21);
+  LsmOptions compressed;
+  compressed.pca_dims = 50;
+  LsmOptions uncompressed;
+  uncompressed.pca_dims = 0;
+  const auto a = TrainLsm(c.training, compressed);
+  const auto b = TrainLsm(c.training, uncompressed);
+  for (size_t q = 0; q < c.queries.size(); ++q) {
+    const auto ra = a->Rank(c.queries[q]);
+    const auto rb = b->Rank(c.queries[q]);
+    ASSERT_EQ(ra.size(), rb.size());
+    for (size_t k = 0; k < 5; ++k) EXPECT_EQ(ra[k].first, rb[k].first) << "query " << q;
+    // Compressed scores are the uncompressed ones over |Pz| / |z| <= 1.
+    EXPECT_GE(ra[0].second, rb[0].second * (1 - 1e-5f)) << "query " << q;
+  }
+}
+
 TEST(Svm, HandMadeTwoDimensionalCase) {
   // Two classes left and right of x = 0.5 (scaled space), a third one on top.
   Database db(2);
