@@ -81,6 +81,11 @@ void PoseOptions::Check() const {
     throw OptionError(JoinKey("scaling_series", e.key()), e.what());
   }
   try {
+    render_refine.Check();
+  } catch (const OptionError& e) {
+    throw OptionError(JoinKey("render_refine", e.key()), e.what());
+  }
+  try {
     yaw.Check();
   } catch (const OptionError& e) {
     throw OptionError(JoinKey("yaw", e.key()), e.what());

@@ -13,6 +13,7 @@
 #include "geometry/pose.h"
 #include "pose/pose_model.h"
 #include "pose/refine.h"
+#include "pose/render_refine.h"
 #include "pose/scaling_series.h"
 #include "pose/verify.h"
 #include "pose/yaw_vote.h"
@@ -66,6 +67,7 @@ struct PoseOptions {
   int model_points = 5000;
   int roll_starts = 1;
   RefineOptions refine;
+  RenderRefineOptions render_refine;
   ScalingSeriesOptions scaling_series;
   YawVoteOptions yaw;
 
@@ -88,6 +90,9 @@ struct PoseOptions {
     v("model_points", model_points,
       "points sampled on each model's surface for refinement and verification (PoseModel)");
     v("refine", refine, "refinement of the initial pose");
+    v("render_refine", render_refine,
+      "render-and-compare search after refinement (half turns, small turns about the model's "
+      "principal axes) for what ICP cannot see");
     v("scaling_series", scaling_series,
       "the Scaling Series search (initial \"scaling_series\" and the scaling_series pipeline)");
     v("yaw", yaw, "the yaw vote (initial \"yaw_vote\")");

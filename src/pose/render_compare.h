@@ -61,8 +61,30 @@ struct RenderComparison {
   bool accepted = true;
 };
 
-// Compares the observed view under `observed_mask` (its object: non-zero) with `hypothesis`,
-// the model rendered at the pose (its own mask). Both views must have the same size. Pure.
+// Compares the observed view under `observed_mask` (its object: non-zero) with hypotheses,
+// the model rendered at poses (their own masks; only pixels inside a hypothesis's covered
+// rectangle x_begin..y_end are read, as RenderedView promises). Views must have the same size.
+// The observed mask's bounding box is found once, so scoring many hypotheses against one
+// observation (pose.render_refine) reads only the pixels either can cover. Keeps references.
+class RenderComparer {
+ public:
+  RenderComparer(const RenderedView& observed, const std::vector<uint8_t>& observed_mask,
+                 const RenderCompareOptions& options);
+  RenderComparison Compare(const RenderedView& hypothesis) const;
+  // The same for a view whose covered rectangle may not be set (one built by hand): its
+  // mask's box is found by reading the whole mask.
+  RenderComparison CompareAnyView(const RenderedView& hypothesis) const;
+
+ private:
+  RenderComparison CompareWithin(const RenderedView& hypothesis, int x_begin, int x_end,
+                                 int y_begin, int y_end) const;
+  const RenderedView& observed_;
+  const std::vector<uint8_t>& observed_mask_;
+  const RenderCompareOptions& options_;
+  int x_begin_ = 0, x_end_ = 0, y_begin_ = 0, y_end_ = 0;  // the observed mask's box
+};
+
+// One comparison (RenderComparer::CompareAnyView: trusts no covered rectangle). Pure.
 RenderComparison CompareRendering(const RenderedView& observed,
                                   const std::vector<uint8_t>& observed_mask,
                                   const RenderedView& hypothesis,

@@ -293,8 +293,10 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
   }
 
   nlohmann::json sweep = nlohmann::json::array();
-  for (const SweepAxis& axis : plan.sweep)
+  for (const SweepAxis& axis : plan.sweep) {
     sweep.push_back({{"key", axis.key}, {"values", axis.values}});
+    if (!axis.also.empty()) sweep.back()["also"] = axis.also;
+  }
   nlohmann::json summary{{"experiment", plan.experiment},
                          {"sweep", sweep},
                          {"descriptors", plan.descriptors},
@@ -444,6 +446,7 @@ SummaryPlan PlanFromSummary(const nlohmann::json& summary, const std::string& so
       SweepAxis a;
       a.key = axis.at("key").get<std::string>();
       a.values = axis.at("values").get<std::vector<nlohmann::json>>();
+      if (axis.contains("also")) a.also = axis.at("also").get<std::vector<std::string>>();
       plan.sweep.push_back(std::move(a));
     }
     plan.descriptors = summary.at("descriptors").get<std::vector<std::string>>();

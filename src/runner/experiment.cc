@@ -97,6 +97,13 @@ ViewSetOptions ExperimentOptions::DefaultTestViews() {
 void SweepAxis::Check() const {
   CheckNotEmpty("key", key);
   if (values.empty()) throw OptionError("values", "expected at least one value, found none");
+  for (size_t i = 0; i < also.size(); ++i) {
+    if (also[i].empty())
+      throw OptionError("also[" + std::to_string(i) + "]", "expected a key, found \"\"");
+    if (also[i] == key || std::find(also.begin(), also.begin() + i, also[i]) != also.begin() + i)
+      throw OptionError("also[" + std::to_string(i) + "]",
+                        "expected a key other than key and the others, found \"" + also[i] + "\"");
+  }
 }
 
 void ExperimentOptions::Check() const {
@@ -113,12 +120,18 @@ void ExperimentOptions::Check() const {
   if (!descriptors.is_array())
     throw OptionError("descriptors", "expected a list of {\"type\": ...}, found " +
                                          std::string(descriptors.type_name()));
+  // Every key (an axis's key and its `also` keys) is swept by one axis only (SweepAxis::Check
+  // keeps an axis's own keys apart).
+  std::vector<std::string> swept;  // the earlier axes' keys
   for (size_t i = 0; i < sweep.size(); ++i) {
-    for (size_t j = 0; j < i; ++j) {
-      if (sweep[i].key == sweep[j].key)
-        throw OptionError("sweep[" + std::to_string(i) + "].key",
-                          "expected each key once, found \"" + sweep[i].key + "\" twice");
-    }
+    const std::string axis = "sweep[" + std::to_string(i) + "]";
+    std::vector<std::pair<std::string, std::string>> keys = {{sweep[i].key, axis + ".key"}};
+    for (size_t a = 0; a < sweep[i].also.size(); ++a)
+      keys.emplace_back(sweep[i].also[a], axis + ".also[" + std::to_string(a) + "]");
+    for (const auto& [key, where] : keys)
+      if (std::find(swept.begin(), swept.end(), key) != swept.end())
+        throw OptionError(where, "expected each key once, found \"" + key + "\" twice");
+    for (const auto& named : keys) swept.push_back(named.first);
   }
 }
 
@@ -161,6 +174,24 @@ void ReadExperiment(Experiment* experiment) {
     if (spec.is_object() && spec.contains("matcher")) {
       ReadOptions(experiment->document, spec["matcher"], key + ".matcher", &entry.matcher);
       spec.erase("matcher");
+    }
+    entry.pose = experiment->options.pose;
+    if (spec.is_object() && spec.contains("pose")) {
+      ReadOptions(experiment->document, spec["pose"], key + ".pose", &entry.pose);
+      spec.erase("pose");
+      const PoseOptions& shared = experiment->options.pose;
+      if (entry.pose.model_points != shared.model_points)
+        throw InputError(fmt::format(
+            "{}: {}.pose.model_points: expected the experiment's pose.model_points ({}: the "
+            "models are shared by every row), found {}",
+            experiment->document.OriginOf(key + ".pose.model_points"), key, shared.model_points,
+            entry.pose.model_points));
+      if (entry.pose.scaling_series.field_cell_mm != shared.scaling_series.field_cell_mm)
+        throw InputError(fmt::format(
+            "{}: {}.pose.scaling_series.field_cell_mm: expected the experiment's ({} mm: the "
+            "distance fields are built once per run), found {}",
+            experiment->document.OriginOf(key + ".pose.scaling_series.field_cell_mm"), key,
+            shared.scaling_series.field_cell_mm, entry.pose.scaling_series.field_cell_mm));
     }
     if (spec.is_object() && spec.value("type", nlohmann::json()) == kScalingSeriesType) {
       ScalingSeriesSpec parsed;
@@ -249,28 +280,31 @@ Experiment ApplyCondition(const Experiment& experiment, const std::vector<nlohma
   condition.config_path = experiment.config_path;
   condition.document = experiment.document;
   for (size_t i = 0; i < sweep.size(); ++i) {
-    const std::string& key = sweep[i].key;
-    const std::string where = experiment.document.OriginOf("sweep") + ": sweep[" +
-                              std::to_string(i) + "] (" + key + " = " + values[i].dump() + ")";
-    try {
-      if (key.rfind("perturb.", 0) == 0) {
-        nlohmann::json& chain = condition.document.root["perturb"];
-        if (chain.is_null()) chain = nlohmann::json::array();
-        const std::string type_dot_param = key.substr(8);
-        SetChainParameter(&chain, type_dot_param, values[i]);
-        // Errors name the chain's key path ("perturb[1].sigma_mm"): point that one at the sweep.
-        const std::string type = type_dot_param.substr(0, type_dot_param.find('.'));
-        const std::string param = type_dot_param.substr(type.size() + 1);
-        for (size_t e = 0; e < chain.size(); ++e) {
-          if (chain[e].is_object() && chain[e].value("type", "") == type)
-            condition.document.origins["perturb[" + std::to_string(e) + "]." + param] = where;
+    std::vector<std::string> keys = {sweep[i].key};
+    keys.insert(keys.end(), sweep[i].also.begin(), sweep[i].also.end());
+    for (const std::string& key : keys) {
+      const std::string where = experiment.document.OriginOf("sweep") + ": sweep[" +
+                                std::to_string(i) + "] (" + key + " = " + values[i].dump() + ")";
+      try {
+        if (key.rfind("perturb.", 0) == 0) {
+          nlohmann::json& chain = condition.document.root["perturb"];
+          if (chain.is_null()) chain = nlohmann::json::array();
+          const std::string type_dot_param = key.substr(8);
+          SetChainParameter(&chain, type_dot_param, values[i]);
+          // Errors name the chain's key path ("perturb[1].sigma_mm"): point that one at the sweep.
+          const std::string type = type_dot_param.substr(0, type_dot_param.find('.'));
+          const std::string param = type_dot_param.substr(type.size() + 1);
+          for (size_t e = 0; e < chain.size(); ++e) {
+            if (chain[e].is_object() && chain[e].value("type", "") == type)
+              condition.document.origins["perturb[" + std::to_string(e) + "]." + param] = where;
+          }
+        } else {
+          ApplyOverride(key + "=" + values[i].dump(), &condition.document);
+          condition.document.origins[key] = where;
         }
-      } else {
-        ApplyOverride(key + "=" + values[i].dump(), &condition.document);
-        condition.document.origins[key] = where;
+      } catch (const InputError& e) {
+        throw InputError(where + ": " + e.what());
       }
-    } catch (const InputError& e) {
-      throw InputError(where + ": " + e.what());
     }
   }
   try {

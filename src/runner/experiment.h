@@ -108,11 +108,17 @@ struct OutputOptions {
 struct SweepAxis {
   std::string key;
   std::vector<nlohmann::json> values;
+  // Keys set to the same value as `key` in every condition (training made like the test:
+  // train.surface_noise_mm with test.surface_noise_mm); the tables name the axis by `key`.
+  std::vector<std::string> also;
 
   template <class V>
   void VisitFields(V& v) {
     v("key", key, "the swept config key: a key path or perturb.<type>.<option>");
     v("values", values, "the values it takes, in table-column order");
+    v("also", also,
+      "more keys that take the same value as key in each condition (e.g. the training noise "
+      "with the test noise); the tables name the axis by key");
   }
   void Check() const;
 };
@@ -202,6 +208,10 @@ struct DescriptorEntry {
   std::shared_ptr<const ScalingSeriesPipelineOptions> scaling_series;
   nlohmann::json options;  // resolved, for the training-cache key (without label and matcher)
   MatcherOptions matcher;  // the experiment's matcher with the entry's override applied
+  // The experiment's pose with the entry's "pose" override applied (one row with the paper's
+  // pose steps beside one with more); model_points and the distance-field cell stay the
+  // experiment's, the models are shared by every row.
+  PoseOptions pose;
 };
 
 // A loaded experiment: its options with paths resolved, and the document it came from.

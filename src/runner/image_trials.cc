@@ -88,6 +88,58 @@ std::vector<float> WindowSignatureFor(const Descriptor& descriptor, const Render
   return signature;
 }
 
+std::optional<std::vector<float>> DepthWindowSignatureFor(const Descriptor& descriptor,
+                                                          const RenderedView& view,
+                                                          const PixelRect& window,
+                                                          const PixelRect& peak, double band_m) {
+  const CchModel* cch = CchModelOf(descriptor);
+  const XyHistogramModel* xy = XyHistogramModelOf(descriptor);
+  if (cch == nullptr && xy == nullptr)
+    throw DescriptorError("only cch and xy_histogram describe image windows");
+  const int width = view.width(), height = view.height();
+  const auto clip = [&](const PixelRect& r) {
+    return PixelRect{std::max(r.x_begin, 0), std::min(r.x_end, width), std::max(r.y_begin, 0),
+                     std::min(r.y_end, height)};
+  };
+  const PixelRect at = clip(peak), crop = clip(window);
+  std::vector<float> depths;
+  for (int y = at.y_begin; y < at.y_end; ++y)
+    for (int x = at.x_begin; x < at.x_end; ++x) {
+      const float z = view.depth[static_cast<size_t>(y) * width + x];
+      if (z > 0) depths.push_back(z);
+    }
+  if (depths.empty()) return std::nullopt;
+  std::nth_element(depths.begin(), depths.begin() + static_cast<std::ptrdiff_t>(depths.size() / 2),
+                   depths.end());
+  const double median = depths[depths.size() / 2];
+  // The window as a view of its own, its mask the pixels at the object's depth.
+  thread_local RenderedView cut;
+  cut.intrinsics = view.intrinsics;
+  cut.intrinsics.width = crop.width();
+  cut.intrinsics.height = crop.height();
+  cut.intrinsics.cx -= crop.x_begin;
+  cut.intrinsics.cy -= crop.y_begin;
+  const size_t pixels = static_cast<size_t>(std::max(crop.width(), 0)) *
+                        static_cast<size_t>(std::max(crop.height(), 0));
+  cut.rgb.resize(3 * pixels);
+  cut.depth.resize(pixels);
+  cut.mask.assign(pixels, 0);
+  size_t kept = 0, i = 0;
+  for (int y = crop.y_begin; y < crop.y_end; ++y)
+    for (int x = crop.x_begin; x < crop.x_end; ++x, ++i) {
+      const size_t source = static_cast<size_t>(y) * width + x;
+      const float z = view.depth[source];
+      std::copy_n(&view.rgb[3 * source], 3, &cut.rgb[3 * i]);
+      cut.depth[i] = z;
+      if (z > 0 && std::abs(z - median) <= band_m) {
+        cut.mask[i] = 255;
+        ++kept;
+      }
+    }
+  if (kept < 2) return std::nullopt;
+  return cch != nullptr ? cch->MaskQuerySignature(cut) : xy->MaskQuerySignature(cut);
+}
+
 double CameraYaw(const Pose& cam_from_model) {
   const Eigen::Vector3d centre = cam_from_model.Inverse().translation;
   return std::atan2(centre.y(), centre.x());

@@ -38,9 +38,10 @@ struct LocalisationOptions {
   int references = 8;
   // What pose.initial "yaw_vote" describes: the best candidate's peak window (the window
   // position that voted highest, before growing), its grown window (more of the object, more
-  // background), or the object's mask pixels (segmentation given). On configs/cch_yaw.json:
-  // mean yaw error 16.0 / 32.8 / 4.2 degrees with its two distractor objects (the paper: 14).
-  enum class YawQuery { kPeakWindow, kGrownWindow, kMask };
+  // background), the grown window's pixels at the object's depth (the window segmented by the
+  // depth image: within the predicted object's bounding radius of the peak window's median
+  // depth), or the object's mask pixels (segmentation given).
+  enum class YawQuery { kPeakWindow, kGrownWindow, kDepthWindow, kMask };
   YawQuery yaw_query = YawQuery::kPeakWindow;
 
   template <class V>
@@ -55,9 +56,10 @@ struct LocalisationOptions {
       "training views of the object whose histograms vote (evenly strided; 0: all)");
     v("yaw_query", yaw_query,
       "what pose.initial yaw_vote describes: the best candidate's peak window, its grown window, "
-      "or the object's mask pixels",
+      "its grown window's pixels at the object's depth (RGB-D), or the object's mask pixels",
       {{"peak_window", YawQuery::kPeakWindow},
        {"grown_window", YawQuery::kGrownWindow},
+       {"depth_window", YawQuery::kDepthWindow},
        {"mask", YawQuery::kMask}});
   }
   void Check() const;
@@ -86,6 +88,17 @@ std::optional<LocalisationOutcome> LocaliseObject(const Descriptor& descriptor,
 // when the object was found by the window search rather than given by a mask.
 std::vector<float> WindowSignatureFor(const Descriptor& descriptor, const RenderedView& view,
                                       const PixelRect& window, const std::string& object_id);
+
+// The same over the pixels of `window` whose depth is within band_m of the median depth of the
+// pixels with depth in `peak` (the window search's best position, on the object): the depth
+// image cuts the background and what stands in front or behind out of the window. Every
+// object's block, normalised over those pixels, like a mask query. nullopt when the peak has
+// no depth or fewer than 2 pixels are left (the search found no object there: the caller
+// describes the window as it is).
+std::optional<std::vector<float>> DepthWindowSignatureFor(const Descriptor& descriptor,
+                                                          const RenderedView& view,
+                                                          const PixelRect& window,
+                                                          const PixelRect& peak, double band_m);
 
 // The yaw of a camera about the model's vertical (z) axis: the azimuth of its centre in the
 // model frame, radians.

@@ -299,7 +299,7 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
         continue;
       }
       const PipelineOutcome outcome = RunScalingSeriesPipeline(
-          *entry.scaling_series, options.pose.scaling_series, *condition.scaling_series[d],
+          *entry.scaling_series, entry.pose.scaling_series, *condition.scaling_series[d],
           pose_models, models.fields, *observation.view, test.object, pose_seed);
       row.t_feature_ms = outcome.segment_ms;
       row.t_pose_ms = outcome.pose_ms;
@@ -417,7 +417,7 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
           row.t_feature_ms += truth->ms;
         }
         using YawQuery = LocalisationOptions::YawQuery;
-        if (truth && options.pose.initial == InitialPoseMethod::kYawVote &&
+        if (truth && entry.pose.initial == InitialPoseMethod::kYawVote &&
             options.localisation.yaw_query != YawQuery::kMask) {
           const std::string& predicted = catalog.objects[static_cast<size_t>(label.object)].id;
           std::optional<LocalisationOutcome> search = truth;
@@ -429,7 +429,19 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
           const std::optional<PixelRect>& window =
               options.localisation.yaw_query == YawQuery::kPeakWindow ? search->peak_window
                                                                       : search->top_window;
-          if (window)
+          std::optional<std::vector<float>> cut;
+          if (window && options.localisation.yaw_query == YawQuery::kDepthWindow) {
+            // The predicted object's bounding radius about its centre: its depth extent.
+            double radius = 0;
+            const ModelAxes axes = PrincipalAxes(pose_models[label.object]);
+            for (const Eigen::Vector3f& p : pose_models[label.object].points())
+              radius = std::max(radius, (p.cast<double>() - axes.centroid).norm());
+            cut = DepthWindowSignatureFor(*trained.descriptor, *observation.view, *window,
+                                          *search->peak_window, radius);
+          }
+          if (cut)
+            yaw_query = std::move(*cut);
+          else if (window)
             yaw_query =
                 WindowSignatureFor(*trained.descriptor, *observation.view, *window, predicted);
         }
@@ -441,30 +453,30 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
       for (const auto& p : observation.points.xyz) centroid += p;
       centroid /= static_cast<float>(observation.points.size());
       InitialPose initial =
-          EstimateInitialPose(options.pose.initial, train_view, label.histogram, centroid,
+          EstimateInitialPose(entry.pose.initial, train_view, label.histogram, centroid,
                               signature.frames, signature.frame_valid, best.query_histogram);
       const PoseModel& predicted_model = pose_models[label.object];
       std::vector<Pose> starts;  // refined each; the best verified fit is kept
-      if (options.pose.initial == InitialPoseMethod::kScalingSeries) {
+      if (entry.pose.initial == InitialPoseMethod::kScalingSeries) {
         starts =
             EstimateScalingSeries(observation.points.xyz, centroid, *models.fields[label.object],
-                                  options.pose.scaling_series, pose_seed)
+                                  entry.pose.scaling_series, pose_seed)
                 .modes;
-      } else if (options.pose.initial == InitialPoseMethod::kYawVote) {
+      } else if (entry.pose.initial == InitialPoseMethod::kYawVote) {
         if (trained.descriptor->default_distance() != "intersection")
           throw DescriptorError(
               fmt::format("pose.initial yaw_vote needs a histogram-intersection descriptor (cch, "
                           "xy_histogram), found {}",
                           trained.descriptor->name()));
         const YawPose yaw = EstimateYawPose(*trained.database, trained.views, label.object,
-                                            yaw_query, centroid, options.pose.yaw);
+                                            yaw_query, centroid, entry.pose.yaw);
         initial.cam_from_model = yaw.cam_from_model;
         row.yaw_confidence = yaw.estimate.confidence;
       }
       if (starts.empty())
-        starts = initial.from_frame || options.pose.initial == InitialPoseMethod::kYawVote
+        starts = initial.from_frame || entry.pose.initial == InitialPoseMethod::kYawVote
                      ? std::vector<Pose>{initial.cam_from_model}
-                     : RollStarts(initial.cam_from_model, centroid, options.pose.roll_starts);
+                     : RollStarts(initial.cam_from_model, centroid, entry.pose.roll_starts);
       RefineResult refined;
       Verification verification;
       // Several starts (the series' modes) are told apart by the inlier fraction, computed at
@@ -473,7 +485,7 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
       fit_options.enabled = options.verify.enabled || starts.size() > 1;
       for (size_t s = 0; s < starts.size(); ++s) {
         RefineResult attempt =
-            RefinePose(observation.points, predicted_model, starts[s], options.pose.refine);
+            RefinePose(observation.points, predicted_model, starts[s], entry.pose.refine);
         const Verification fit =
             VerifyPose(observation.points, predicted_model, attempt.cam_from_model, fit_options);
         if (s == 0 || fit.inlier_fraction > verification.inlier_fraction) {
@@ -483,6 +495,52 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
       }
       if (!options.verify.enabled && fit_options.enabled)
         verification = VerifyPose(PointSet{}, predicted_model, Pose{}, options.verify);
+      // Render-and-compare: the search (pose.render_refine) and the gate (verify.render_compare)
+      // score with one renderer and one comparison.
+      const RenderCompareOptions& compare = options.verify.render_compare;
+      const bool can_render = renderer != nullptr && observation.view != nullptr;
+      std::optional<RenderComparison> comparison;
+      if (can_render && (compare.enabled || entry.pose.render_refine.enabled)) {
+        if (observation.view->width() != renderer->intrinsics().width ||
+            observation.view->height() != renderer->intrinsics().height)
+          throw DescriptorError(fmt::format(
+              "render-and-compare needs the test view at the camera's {}x{} pixels, found {}x{} "
+              "(a resolution perturbation?)",
+              renderer->intrinsics().width, renderer->intrinsics().height,
+              observation.view->width(), observation.view->height()));
+        // The predicted model under the training light: the scene's light is not known.
+        thread_local RenderedView hypothesis;
+        const ObjectModel& predicted_object = catalog.objects[static_cast<size_t>(label.object)];
+        const RenderComparer comparer(*observation.view, observation.view->mask, compare);
+        const PoseScorer scorer = [&](const Pose& cam_from_model) {
+          renderer->Render(predicted_object, cam_from_model, options.lighting, &hypothesis);
+          return comparer.Compare(hypothesis);
+        };
+        if (entry.pose.render_refine.enabled && refined.ok) {
+          std::vector<RefineResult> half_turns;  // per axis, in the order tried
+          const PoseRealigner realign = [&](const Pose& cam_from_model) {
+            half_turns.push_back(
+                RefinePose(observation.points, predicted_model, cam_from_model, entry.pose.refine));
+            return half_turns.back().ok ? half_turns.back().cam_from_model : cam_from_model;
+          };
+          const RenderRefineResult searched =
+              RefineByRendering(refined.cam_from_model, PrincipalAxes(predicted_model), scorer,
+                                realign, entry.pose.render_refine);
+          // The ICP columns describe the refinement the search started from: the winning half
+          // turn's own, when one won and its ICP succeeded.
+          if (searched.half_turn >= 0 &&
+              static_cast<size_t>(searched.half_turn) < half_turns.size() &&
+              half_turns[static_cast<size_t>(searched.half_turn)].ok)
+            refined = std::move(half_turns[static_cast<size_t>(searched.half_turn)]);
+          refined.cam_from_model = searched.cam_from_model;
+          comparison = searched.comparison;
+          verification = VerifyPose(observation.points, predicted_model, refined.cam_from_model,
+                                    options.verify);
+        } else {
+          comparison = scorer(refined.cam_from_model);
+        }
+        row.render_score = comparison->score;
+      }
       row.icp_iterations = refined.iterations;
       if (refined.correspondences > 0) row.icp_rmse_mm = refined.rmse_mm;
       row.SetEstimatedPose(refined.cam_from_model);
@@ -499,26 +557,14 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
         rows.push_back(std::move(row));
         continue;
       }
-      const RenderCompareOptions& compare = options.verify.render_compare;
-      if (compare.enabled && renderer != nullptr && observation.view != nullptr) {
-        // The predicted model under the training light: the scene's light is not known.
-        timer.Restart();
-        thread_local RenderedView hypothesis;
-        renderer->Render(catalog.objects[static_cast<size_t>(label.object)], refined.cam_from_model,
-                         options.lighting, &hypothesis);
-        const RenderComparison comparison =
-            CompareRendering(*observation.view, observation.view->mask, hypothesis, compare);
-        row.render_score = comparison.score;
-        row.t_pose_ms += timer.ElapsedMs();
-        if (!comparison.accepted) {
-          row.status = "rejected";
-          row.message = fmt::format(
-              "render-and-compare score {:.3f} (geometric {:.3f}, photometric {:.3f}) below "
-              "verify.render_compare.min_score {}",
-              comparison.score, comparison.geometric, comparison.photometric, compare.min_score);
-          rows.push_back(std::move(row));
-          continue;
-        }
+      if (compare.enabled && comparison && !comparison->accepted) {
+        row.status = "rejected";
+        row.message = fmt::format(
+            "render-and-compare score {:.3f} (geometric {:.3f}, photometric {:.3f}) below "
+            "verify.render_compare.min_score {}",
+            comparison->score, comparison->geometric, comparison->photometric, compare.min_score);
+        rows.push_back(std::move(row));
+        continue;
       }
       score(&row, ranked, refined.cam_from_model);
     } catch (const DescriptorError& e) {
@@ -826,7 +872,8 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
   for (const ConditionState& condition : conditions) {
     needs_fields |= condition.experiment.options.pose.initial == InitialPoseMethod::kScalingSeries;
     for (const DescriptorEntry& entry : condition.experiment.descriptors)
-      needs_fields |= entry.scaling_series != nullptr;
+      needs_fields |= entry.scaling_series != nullptr ||
+                      entry.pose.initial == InitialPoseMethod::kScalingSeries;
     if (condition.experiment.options.pose.scaling_series.field_cell_mm !=
         options.pose.scaling_series.field_cell_mm)
       throw InputError(experiment.config_path +

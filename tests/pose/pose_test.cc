@@ -707,6 +707,24 @@ RenderedView BlockView(int x0, float z, Rgb8 rgb) {
   return view;
 }
 
+TEST(RenderCompareTest, TheComparerReadsOnlyTheCoveredRectangles) {
+  RenderCompareOptions options;
+  const RenderedView seen = BlockView(10, 0.8f, {200, 40, 40});
+  RenderedView drawn = BlockView(20, 0.8f, {200, 40, 40});
+  // As the renderer fills it: the rectangle holding every covered pixel.
+  drawn.x_begin = 20, drawn.x_end = 40, drawn.y_begin = 10, drawn.y_end = 20;
+  const RenderComparer comparer(seen, seen.mask, options);
+  const RenderComparison trusted = comparer.Compare(drawn);
+  const RenderComparison scanned = CompareRendering(seen, seen.mask, drawn, options);
+  EXPECT_EQ(trusted.union_pixels, 300u);
+  EXPECT_EQ(trusted.union_pixels, scanned.union_pixels);
+  EXPECT_DOUBLE_EQ(trusted.score, scanned.score);
+  // A rectangle that misses part of the mask is believed (it is the renderer's promise): the
+  // union is read over [10, 30) only, the seen block's 200 pixels.
+  drawn.x_end = 30;
+  EXPECT_EQ(comparer.Compare(drawn).union_pixels, 200u);
+}
+
 TEST(RenderCompareTest, GeometricAndPhotometricParts) {
   RenderCompareOptions options;
   options.enabled = true;
@@ -740,6 +758,162 @@ TEST(RenderCompareTest, GeometricAndPhotometricParts) {
   EXPECT_FALSE(
       CompareRendering(seen, seen.mask, BlockView(20, 0.8f, {200, 40, 40}), options).accepted);
   EXPECT_TRUE(CompareRendering(seen, seen.mask, seen, options).accepted);
+}
+
+}  // namespace
+}  // namespace evalrun
+
+namespace evalrun {
+namespace {
+
+// ---- render-and-compare refinement (the search; the renders are the runner's) -------------
+
+TEST(RenderRefineTest, PrincipalAxesOfABoxAreItsEdgesLargestFirst) {
+  const PoseModel model(MakeObject("slab", MakeBox(Eigen::Vector3d(0.20, 0.04, 0.10))), 4000, 3);
+  const ModelAxes axes = PrincipalAxes(model);
+  EXPECT_LT(axes.centroid.norm(), 2e-3);
+  EXPECT_GT(std::abs(axes.axes.col(0).x()), 0.999);  // 20 cm
+  EXPECT_GT(std::abs(axes.axes.col(1).z()), 0.999);  // 10 cm
+  EXPECT_GT(std::abs(axes.axes.col(2).y()), 0.999);  // 4 cm
+  EXPECT_NEAR(axes.axes.determinant(), 1.0, 1e-9);
+}
+
+TEST(RenderRefineTest, SymmetryAxesOfACanAndNoneOfASlab) {
+  const PoseModel slab(MakeObject("slab", MakeBox(Eigen::Vector3d(0.20, 0.04, 0.10))), 4000, 3);
+  EXPECT_TRUE(SymmetryAxes(PrincipalAxes(slab), 0.1).empty());
+  const PoseModel can(MakeObject("can", MakeCylinder(0.033, 0.12, 0.0002)), 4000, 3);
+  const ModelAxes can_axes = PrincipalAxes(can);
+  const std::vector<int> symmetric = SymmetryAxes(can_axes, 0.1);
+  ASSERT_EQ(symmetric.size(), 1u);
+  EXPECT_GT(std::abs(can_axes.axes.col(symmetric[0]).z()), 0.999);  // the can's axis
+  // A cube is nearly symmetric about all three.
+  const PoseModel cube(MakeObject("cube", MakeBox(Eigen::Vector3d(0.08, 0.08, 0.08))), 4000, 3);
+  EXPECT_EQ(SymmetryAxes(PrincipalAxes(cube), 0.1).size(), 3u);
+}
+
+TEST(RenderRefineTest, TurnKeepsThePivotWhereItIs) {
+  const Pose cam_from_model(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).matrix(),
+                            Eigen::Vector3d(0.1, -0.05, 0.8));
+  const Eigen::Vector3d pivot(0.01, 0.02, -0.03), axis = Eigen::Vector3d(0, 1, 1).normalized();
+  const Pose turned = TurnAboutModelAxis(cam_from_model, pivot, axis, 0.7);
+  EXPECT_LT((turned * pivot - cam_from_model * pivot).norm(), 1e-12);
+  EXPECT_NEAR(RotationAngleBetween(turned.rotation, cam_from_model.rotation), 0.7, 1e-12);
+  // A point on the axis through the pivot stays too; one off it moves.
+  EXPECT_LT((turned * (pivot + 0.1 * axis) - cam_from_model * (pivot + 0.1 * axis)).norm(), 1e-12);
+  EXPECT_GT(
+      (turned * Eigen::Vector3d(0.1, 0, 0) - cam_from_model * Eigen::Vector3d(0.1, 0, 0)).norm(),
+      1e-3);
+}
+
+// A score that peaks at `truth` and falls with the rotation angle from it (a stand-in for the
+// rendered comparison, whose optimum is the true pose).
+PoseScorer PeakAt(const Pose& truth, int* calls) {
+  return [truth, calls](const Pose& pose) {
+    ++*calls;
+    RenderComparison comparison;
+    comparison.score = 1 - RotationAngleBetween(pose.rotation, truth.rotation) / M_PI;
+    return comparison;
+  };
+}
+
+TEST(RenderRefineTest, PatternSearchFindsATurnICPCannotSee) {
+  ModelAxes axes;
+  axes.centroid = Eigen::Vector3d(0, 0, 0.05);
+  axes.spreads = Eigen::Vector3d(3e-3, 2e-3, 1e-3);  // no symmetry axis: no spins
+  const Pose truth(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitX()).matrix(),
+                   Eigen::Vector3d(0, 0, 0.8));
+  // 13 degrees about the model's z (a can's axis) and 3 about its x.
+  const Pose start = TurnAboutModelAxis(
+      TurnAboutModelAxis(truth, axes.centroid, Eigen::Vector3d::UnitZ(), 13 * M_PI / 180),
+      axes.centroid, Eigen::Vector3d::UnitX(), -3 * M_PI / 180);
+  RenderRefineOptions options;
+  options.enabled = true;
+  options.half_turns = false;
+  int calls = 0;
+  const RenderRefineResult result =
+      RefineByRendering(start, axes, PeakAt(truth, &calls), nullptr, options);
+  // Steps 8, 4, 2, 1 degrees: within half the last step per axis.
+  EXPECT_LT(RotationAngleBetween(result.cam_from_model.rotation, truth.rotation) * 180 / M_PI, 1.0);
+  EXPECT_LT((result.cam_from_model * axes.centroid - start * axes.centroid).norm(), 1e-12);
+  EXPECT_EQ(result.renders, calls);
+  EXPECT_LE(result.renders, options.max_renders);
+  EXPECT_EQ(result.half_turn, -1);
+  EXPECT_GT(result.comparison.score, 1 - 1.0 / 180);
+}
+
+TEST(RenderRefineTest, SpinsFindALargeTurnAboutASymmetryAxis) {
+  ModelAxes axes;
+  axes.spreads = Eigen::Vector3d(3e-3, 1e-3, 1e-3);  // a can along the first axis
+  const Pose truth(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 0.8));
+  // 125 degrees about the can's axis, and a score that is flat farther than 20 degrees from
+  // the truth (a label seen from the wrong side matches nowhere): small turns find no way up,
+  // the spins land 5 degrees from it.
+  const Pose start = TurnAboutModelAxis(truth, axes.centroid, axes.axes.col(0), 125 * M_PI / 180);
+  int calls = 0;
+  const PoseScorer peak = PeakAt(truth, &calls);
+  const PoseScorer flat_far = [&](const Pose& pose) {
+    RenderComparison comparison = peak(pose);
+    if (RotationAngleBetween(pose.rotation, truth.rotation) > 20 * M_PI / 180)
+      comparison.score = 0.5;
+    return comparison;
+  };
+  RenderRefineOptions options;
+  options.half_turns = false;
+  options.spins = 1;
+  EXPECT_GT(RotationAngleBetween(
+                RefineByRendering(start, axes, flat_far, nullptr, options).cam_from_model.rotation,
+                truth.rotation) *
+                180 / M_PI,
+            100);
+  options.spins = 12;
+  const RenderRefineResult result = RefineByRendering(start, axes, flat_far, nullptr, options);
+  EXPECT_LT(RotationAngleBetween(result.cam_from_model.rotation, truth.rotation) * 180 / M_PI, 1.0);
+  EXPECT_GE(result.renders, 1 + 11);  // the start and its 11 spins at least
+  options.spins = 7;
+  EXPECT_THROW(options.Check(), OptionError);
+}
+
+TEST(RenderRefineTest, HalfTurnHypothesisWinsWhenItScoresBetterAndRespectsTheBudget) {
+  ModelAxes axes;  // identity axes through the origin
+  axes.spreads = Eigen::Vector3d(3e-3, 2e-3, 1e-3);
+  const Pose truth(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 0.8));
+  const Pose flipped = TurnAboutModelAxis(truth, axes.centroid, Eigen::Vector3d::UnitY(), M_PI);
+  RenderRefineOptions options;
+  int calls = 0, realigned = 0;
+  const PoseRealigner realign = [&](const Pose& pose) {
+    ++realigned;
+    return pose;
+  };
+  const RenderRefineResult result =
+      RefineByRendering(flipped, axes, PeakAt(truth, &calls), realign, options);
+  EXPECT_EQ(result.half_turn, 1);
+  EXPECT_EQ(realigned, 3);
+  EXPECT_LT(RotationAngleBetween(result.cam_from_model.rotation, truth.rotation), 1e-9);
+  // Nothing beats the start: the search keeps it (ties keep the earlier pose).
+  calls = 0;
+  const RenderRefineResult kept =
+      RefineByRendering(truth, axes, PeakAt(truth, &calls), realign, options);
+  EXPECT_EQ(kept.half_turn, -1);
+  EXPECT_LT(RotationAngleBetween(kept.cam_from_model.rotation, truth.rotation), 1e-12);
+  options.max_renders = 5;
+  calls = 0;
+  EXPECT_EQ(RefineByRendering(flipped, axes, PeakAt(truth, &calls), realign, options).renders, 5);
+  EXPECT_EQ(calls, 5);
+  // A scorer with nothing to compare (NaN) never replaces a pose.
+  const RenderRefineResult nan = RefineByRendering(
+      flipped, axes, [](const Pose&) { return RenderComparison{}; }, nullptr, options);
+  EXPECT_LT(RotationAngleBetween(nan.cam_from_model.rotation, flipped.rotation), 1e-12);
+}
+
+TEST(RenderRefineTest, OptionsCheckNamesTheKey) {
+  PoseOptions options;
+  options.render_refine.min_step_deg = 20;  // above start_step_deg 8
+  try {
+    options.Check();
+    ADD_FAILURE() << "min_step_deg above start_step_deg accepted";
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.key(), "render_refine.min_step_deg");
+  }
 }
 
 }  // namespace

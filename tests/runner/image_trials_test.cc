@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "dataset/catalog.h"
+#include "descriptors/descriptor.h"
 #include "geometry/view_sampling.h"
 #include "runner/experiment.h"
 #include "runner/image_trials.h"
@@ -29,6 +30,52 @@ TEST(ImageTrialsTest, TurningToAYawIsTheViewFromThatAzimuth) {
     EXPECT_LT((turned.rotation - to.rotation).norm(), 1e-9);
     EXPECT_LT((turned.translation - to.translation).norm(), 1e-9);
   }
+}
+
+// A 60 x 40 view: the object (red and blue columns) at 0.7 m in x 10..29, something else
+// (colours `other`) at 1.5 m in x 30..49, nothing elsewhere.
+RenderedView TwoDepthView(Rgb8 other_a, Rgb8 other_b) {
+  RenderedView view;
+  view.intrinsics.width = 60;
+  view.intrinsics.height = 40;
+  view.rgb.assign(60 * 40 * 3, 0);
+  view.depth.assign(60 * 40, 0.0f);
+  view.mask.assign(60 * 40, 0);
+  for (int y = 5; y < 35; ++y)
+    for (int x = 10; x < 50; ++x) {
+      const size_t i = static_cast<size_t>(y) * 60 + x;
+      const bool object = x < 30;
+      const Rgb8 rgb =
+          object ? (x % 2 ? Rgb8{220, 30, 30} : Rgb8{30, 40, 210}) : (x % 3 ? other_a : other_b);
+      for (int c = 0; c < 3; ++c) view.rgb[3 * i + c] = rgb[c];
+      view.depth[i] = object ? 0.7f : 1.5f;
+      view.mask[i] = object ? 255 : 0;
+    }
+  return view;
+}
+
+TEST(DepthWindowTest, KeepsOnlyThePixelsAtTheObjectsDepth) {
+  const auto cch = CreateDescriptor(nlohmann::json::parse(
+      R"({"type": "cch", "colors": 2,
+          "palettes": [{"object": "duo", "colours": [[220, 30, 30], [30, 40, 210]]}]})"));
+  const RenderedView view = TwoDepthView({30, 40, 210}, {220, 30, 30});
+  const RenderedView repainted = TwoDepthView({220, 30, 30}, {220, 30, 30});
+  const PixelRect window{5, 55, 2, 38}, peak{12, 28, 10, 30};
+  const auto cut = DepthWindowSignatureFor(*cch, view, window, peak, 0.1);
+  ASSERT_TRUE(cut.has_value());
+  // What stands 0.8 m behind is cut away, whatever its colours ...
+  EXPECT_EQ(*cut, *DepthWindowSignatureFor(*cch, repainted, window, peak, 0.1));
+  EXPECT_NE(WindowSignatureFor(*cch, view, window, "duo"),
+            WindowSignatureFor(*cch, repainted, window, "duo"));
+  // ... leaving the object's own pixels: the query its mask gives.
+  Observation object;
+  object.view = &view;
+  object.id = "duo";
+  EXPECT_EQ(*cut, cch->Compute(object).histograms.front());
+  // A band wide enough takes the rest in again.
+  EXPECT_NE(*cut, *DepthWindowSignatureFor(*cch, view, window, peak, 1.0));
+  // A peak over no depth found no object: nothing to cut by.
+  EXPECT_FALSE(DepthWindowSignatureFor(*cch, view, window, PixelRect{0, 8, 0, 4}, 0.1));
 }
 
 class CchRunTest : public ::testing::Test {

@@ -54,6 +54,15 @@ class RunnerTest : public ::testing::Test {
                  "descriptors": [{"type": "esf"}, {"type": "grsd"}])" +
                            extra + "}");
   }
+  // LoadExperiment's error for Config(name, extra), or "(no error)".
+  std::string LoadError(const std::string& name, const std::string& extra) {
+    try {
+      LoadExperiment(Config(name, extra), {});
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  }
   fs::path folder_;
 };
 
@@ -220,33 +229,50 @@ TEST_F(RunnerTest, ApplyConditionSetsTheSweptValues) {
             "perturb.depth_noise.sigma_mm=3, test.count=7, descriptors[1].radius=0.03");
 }
 
+TEST_F(RunnerTest, AlsoKeysTakeTheAxisValue) {
+  const Experiment experiment = LoadExperiment(Config("also.json", R"(,
+      "train": {"sampler": "surface", "count": 1},
+      "test": {"sampler": "surface", "count": 2},
+      "sweep": [{"key": "test.surface_noise_mm", "values": [0.5, 2],
+                 "also": ["train.surface_noise_mm"]}])"),
+                                               {});
+  const Experiment c = ApplyCondition(experiment, {2});
+  EXPECT_EQ(c.options.test.surface_noise_mm, 2.0);
+  EXPECT_EQ(c.options.train.surface_noise_mm, 2.0);
+  EXPECT_EQ(experiment.options.train.surface_noise_mm, 0.0);
+  // One axis, named by its key.
+  EXPECT_EQ(ConditionLabel(experiment.options.sweep, {2}), "test.surface_noise_mm=2");
+  const std::string twice = LoadError("a.json", R"(,
+      "sweep": [{"key": "test.count", "values": [1]},
+                {"key": "test.distance", "values": [0.5], "also": ["test.count"]}])");
+  EXPECT_NE(twice.find("sweep[1].also[0]"), std::string::npos) << twice;
+  const std::string itself = LoadError("b.json", R"(,
+      "sweep": [{"key": "test.count", "values": [1], "also": ["test.count"]}])");
+  EXPECT_NE(itself.find("also[0]"), std::string::npos) << itself;
+  const std::string bad = LoadError("c.json", R"(,
+      "sweep": [{"key": "test.count", "values": [1], "also": ["test.no_such_key"]}])");
+  EXPECT_NE(bad.find("sweep[0]"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("no_such_key"), std::string::npos) << bad;
+}
+
 TEST_F(RunnerTest, ABadSweepValueOrKeyFailsAtLoadNamingTheSweep) {
-  auto message_of = [&](const std::string& name, const std::string& extra) -> std::string {
-    try {
-      LoadExperiment(Config(name, extra), {});
-    } catch (const InputError& e) {
-      return e.what();
-    }
-    return "(no error)";
-  };
   // BUG (src/runner/experiment.cc:182, ApplyCondition): a bad value of a perturb.<type>.<option>
   // sweep key is reported as "v.json: perturb[0].sigma_mm: expected ..." (a key path the file
   // does not have) instead of "...: sweep[0] (perturb.depth_noise.sigma_mm = -1): ...": the
   // origin is stored under the sweep key, not under the chain key path the reader looks up.
   const std::string bad_value =
-      message_of("v.json", R"(, "sweep": [{"key": "perturb.depth_noise.sigma_mm",
+      LoadError("v.json", R"(, "sweep": [{"key": "perturb.depth_noise.sigma_mm",
                                           "values": [0, -1]}])");
   EXPECT_NE(bad_value.find("sweep[0]"), std::string::npos) << bad_value;
   EXPECT_NE(bad_value.find("sigma_mm"), std::string::npos) << bad_value;
   const std::string bad_key =
-      message_of("k.json", R"(, "sweep": [{"key": "test.no_such_key", "values": [1]}])");
+      LoadError("k.json", R"(, "sweep": [{"key": "test.no_such_key", "values": [1]}])");
   EXPECT_NE(bad_key.find("sweep[0]"), std::string::npos) << bad_key;
   EXPECT_NE(bad_key.find("no_such_key"), std::string::npos) << bad_key;
   const std::string bad_type =
-      message_of("t.json", R"(, "sweep": [{"key": "perturb.no_such_type.x", "values": [1]}])");
+      LoadError("t.json", R"(, "sweep": [{"key": "perturb.no_such_type.x", "values": [1]}])");
   EXPECT_NE(bad_type.find("sweep[0]"), std::string::npos) << bad_type;
-  const std::string twice =
-      message_of("d.json", R"(, "sweep": [{"key": "test.count", "values": [1]},
+  const std::string twice = LoadError("d.json", R"(, "sweep": [{"key": "test.count", "values": [1]},
                                         {"key": "test.count", "values": [2]}])");
   EXPECT_NE(twice.find("sweep[1]"), std::string::npos) << twice;
 }
