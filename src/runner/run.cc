@@ -501,13 +501,15 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
       const bool can_render = renderer != nullptr && observation.view != nullptr;
       std::optional<RenderComparison> comparison;
       if (can_render && (compare.enabled || entry.pose.render_refine.enabled)) {
-        if (observation.view->width() != renderer->intrinsics().width ||
-            observation.view->height() != renderer->intrinsics().height)
+        // Hypotheses are drawn with the renderer's camera: the view must have been taken by it.
+        const Intrinsics& camera = renderer->intrinsics();
+        const Intrinsics& seen = observation.view->intrinsics;
+        if (seen.width != camera.width || seen.height != camera.height || seen.fx != camera.fx ||
+            seen.fy != camera.fy || seen.cx != camera.cx || seen.cy != camera.cy)
           throw DescriptorError(fmt::format(
-              "render-and-compare needs the test view at the camera's {}x{} pixels, found {}x{} "
-              "(a resolution perturbation?)",
-              renderer->intrinsics().width, renderer->intrinsics().height,
-              observation.view->width(), observation.view->height()));
+              "render-and-compare needs the test view from the camera ({}x{} pixels, fx {}), "
+              "found {}x{} pixels, fx {} (a resolution perturbation?)",
+              camera.width, camera.height, camera.fx, seen.width, seen.height, seen.fx));
         // The predicted model under the training light: the scene's light is not known.
         thread_local RenderedView hypothesis;
         const ObjectModel& predicted_object = catalog.objects[static_cast<size_t>(label.object)];

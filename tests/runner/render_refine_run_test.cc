@@ -97,8 +97,8 @@ TEST_F(RenderRefineRunTest, ADownSampledViewFailsItsRowsNamingWhy) {
   ASSERT_EQ(result.rows.size(), 2u);
   for (const TrialRow& row : result.rows) {
     EXPECT_EQ(row.status, "failed");
-    EXPECT_NE(row.message.find("render-and-compare needs the test view at the camera's 640x480 "
-                               "pixels, found 320x240"),
+    EXPECT_NE(row.message.find("render-and-compare needs the test view from the camera (640x480 "
+                               "pixels, fx 525), found 320x240 pixels, fx 262.5"),
               std::string::npos)
         << row.message;
   }
