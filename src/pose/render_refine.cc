@@ -1,5 +1,6 @@
 #include "pose/render_refine.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <utility>
@@ -27,6 +28,7 @@ ModelAxes PrincipalAxes(const PoseModel& model) {
   for (const Eigen::Vector3f& p : model.points()) {
     const Eigen::Vector3d d = p.cast<double>() - result.centroid;
     covariance += d * d.transpose();
+    result.radius = std::max(result.radius, d.norm());
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
   // Eigenvalues ascend: largest spread first.
@@ -61,14 +63,15 @@ RenderRefineResult RefineByRendering(const Pose& start, const ModelAxes& model_a
   best.cam_from_model = start;
   best.comparison = score(start);
   best.renders = 1;
+  // Scores `pose` and keeps it when it beats the best so far; true when it did.
   const auto consider = [&](const Pose& pose, int half_turn) {
     const RenderComparison comparison = score(pose);
     ++best.renders;
-    if (Value(comparison) > Value(best.comparison)) {
-      best.cam_from_model = pose;
-      best.comparison = comparison;
-      best.half_turn = half_turn;
-    }
+    if (!(Value(comparison) > Value(best.comparison))) return false;
+    best.cam_from_model = pose;
+    best.comparison = comparison;
+    best.half_turn = half_turn;
+    return true;
   };
   std::vector<std::pair<Pose, int>> hypotheses = {{start, -1}};
   if (options.half_turns)
@@ -101,15 +104,9 @@ RenderRefineResult RefineByRendering(const Pose& start, const ModelAxes& model_a
       for (int a = 0; a < 3; ++a) {
         for (const double sign : {1.0, -1.0}) {
           if (best.renders >= options.max_renders) break;
-          const Pose turned = TurnAboutModelAxis(best.cam_from_model, model_axes.centroid,
-                                                 model_axes.axes.col(a), sign * step * to_rad);
-          const RenderComparison comparison = score(turned);
-          ++best.renders;
-          if (Value(comparison) > Value(best.comparison)) {
-            best.cam_from_model = turned;
-            best.comparison = comparison;
-            improved = true;
-          }
+          improved |= consider(TurnAboutModelAxis(best.cam_from_model, model_axes.centroid,
+                                                  model_axes.axes.col(a), sign * step * to_rad),
+                               best.half_turn);
         }
       }
     }

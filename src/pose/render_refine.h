@@ -75,6 +75,7 @@ struct ModelAxes {
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
   Eigen::Vector3d spreads = Eigen::Vector3d::Zero();  // variance along each axis, m^2
+  double radius = 0;  // the farthest model point from the centroid, m
 };
 ModelAxes PrincipalAxes(const PoseModel& model);
 

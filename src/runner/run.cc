@@ -76,6 +76,7 @@ struct ConditionState {
 struct ObjectModels {
   std::vector<PoseModel> pose;
   std::vector<MetricModel> metric;
+  std::vector<ModelAxes> axes;  // of each PoseModel: render_refine's turns, depth_window's band
   // For Scaling Series (pipeline rows and pose.initial "scaling_series"); empty otherwise.
   std::vector<std::unique_ptr<const DistanceField>> fields;
 };
@@ -432,12 +433,8 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
           std::optional<std::vector<float>> cut;
           if (window && options.localisation.yaw_query == YawQuery::kDepthWindow) {
             // The predicted object's bounding radius about its centre: its depth extent.
-            double radius = 0;
-            const ModelAxes axes = PrincipalAxes(pose_models[label.object]);
-            for (const Eigen::Vector3f& p : pose_models[label.object].points())
-              radius = std::max(radius, (p.cast<double>() - axes.centroid).norm());
             cut = DepthWindowSignatureFor(*trained.descriptor, *observation.view, *window,
-                                          *search->peak_window, radius);
+                                          *search->peak_window, models.axes[label.object].radius);
           }
           if (cut)
             yaw_query = std::move(*cut);
@@ -504,8 +501,7 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
         // Hypotheses are drawn with the renderer's camera: the view must have been taken by it.
         const Intrinsics& camera = renderer->intrinsics();
         const Intrinsics& seen = observation.view->intrinsics;
-        if (seen.width != camera.width || seen.height != camera.height || seen.fx != camera.fx ||
-            seen.fy != camera.fy || seen.cx != camera.cx || seen.cy != camera.cy)
+        if (!(seen == camera))
           throw DescriptorError(fmt::format(
               "render-and-compare needs the test view from the camera ({}x{} pixels, fx {}), "
               "found {}x{} pixels, fx {} (a resolution perturbation?)",
@@ -526,8 +522,8 @@ std::vector<TrialRow> RunDescriptors(const ConditionState& condition, const Cata
             return half_turns.back().ok ? half_turns.back().cam_from_model : cam_from_model;
           };
           const RenderRefineResult searched =
-              RefineByRendering(refined.cam_from_model, PrincipalAxes(predicted_model), scorer,
-                                realign, entry.pose.render_refine);
+              RefineByRendering(refined.cam_from_model, models.axes[label.object], scorer, realign,
+                                entry.pose.render_refine);
           // The ICP columns describe the refinement the search started from: the winning half
           // turn's own, when one won and its ICP succeeded.
           if (searched.half_turn >= 0 &&
@@ -863,6 +859,7 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
   for (const ObjectModel& object : catalog.objects) {
     models.pose.emplace_back(object, static_cast<size_t>(options.pose.model_points),
                              DeriveSeed(options.seed, {"pose-model", object.id}));
+    models.axes.push_back(PrincipalAxes(models.pose.back()));
     models.metric.emplace_back(
         SubsamplePoints(object.mesh.positions,
                         static_cast<size_t>(options.metrics.max_model_points)),
