@@ -2,9 +2,16 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 include(GoogleTest)
 
-# evalrun_test(NAME SOURCES ... DEPS ...): one GoogleTest binary registered test by test.
+# evalrun_test(NAME [E2E] SOURCES ... DEPS ...): one GoogleTest binary registered test by test,
+# labelled "unit" (ctest -L unit: the fast library tests) or, with E2E, "e2e" (tests that run
+# the evalrun binary or whole experiments).
 function(evalrun_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "E2E" "" "SOURCES;DEPS" ${ARGN})
+  if(ARG_E2E)
+    set(label e2e)
+  else()
+    set(label unit)
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_compile_options(${name} PRIVATE ${EVALRUN_WARNINGS})
   target_compile_definitions(${name} PRIVATE EVALRUN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -12,7 +19,8 @@ function(evalrun_test name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
-                       WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES TIMEOUT 300)
+                       WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES TIMEOUT 300
+                       LABELS ${label})
 endfunction()
 
 # evalrun_benchmark(NAME SOURCES ... DEPS ...): Google Benchmark binaries; built, not run by ctest.

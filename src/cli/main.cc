@@ -1,6 +1,6 @@
 // evalrun: the command-line front end. Subcommands: run (the default: `evalrun CONFIG`),
 // render (one view to files), report (tables of a finished run), merge (shards into one run),
-// list (options, objects).
+// show (one trial's view again, with its poses), list (options, objects).
 
 #include <unistd.h>
 
@@ -19,6 +19,7 @@
 #include "dataset/catalog.h"
 #include "dataset/manifest.h"
 #include "descriptors/descriptor.h"
+#include "geometry/angles.h"
 #include "perturb/perturbation.h"
 #include "preprocess/view_io.h"
 #include "render/renderer.h"
@@ -29,9 +30,11 @@
 #include "report/manifest.h"
 #include "report/run_report.h"
 #include "report/scene_pictures.h"
+#include "report/show_trial.h"
 #include "report/summary_tables.h"
 #include "runner/catalog_run.h"
 #include "runner/experiment.h"
+#include "runner/pipeline.h"
 #include "runner/run.h"
 #include "util/build_info.h"
 #include "util/error.h"
@@ -43,7 +46,6 @@
 namespace evalrun {
 namespace {
 
-constexpr double kDegToRad = M_PI / 180.0;
 constexpr int kExitInternalError = 3;
 
 std::string JoinArguments(int argc, char** argv) {
@@ -138,6 +140,11 @@ int RunTrials(const RunArguments& args, const Experiment& experiment, const Cata
                          args.cache.empty() ? "output.cache_folder" : "--cache");
   }
   if (options.output.write_views) settings.views_folder = folder + "/views";
+  const std::vector<std::string> caps = WallClockCaps(experiment);
+  for (const std::string& cap : caps)
+    Log(LogLevel::kWarning,
+        "{}: wall-clock cap {}: results may depend on this machine's speed and load",
+        experiment.config_path, cap);
   const RunResult result = RunExperiment(experiment, catalog, settings);
 
   context.threads = result.threads;
@@ -156,6 +163,7 @@ int RunTrials(const RunArguments& args, const Experiment& experiment, const Cata
   manifest["trials"] = result.rows.size();
   manifest["wall_seconds"] = result.wall_seconds;
   manifest["cache_folder"] = settings.cache_folder;
+  manifest["wall_clock_caps"] = caps;
   WriteFileAtomic(folder + "/manifest.json", manifest.dump(2) + "\n");
   // Everything is written: the journal has done its job.
   std::filesystem::remove(folder + "/" + kJournalFile);
@@ -235,8 +243,8 @@ int Render(const RenderArguments& args) {
   EnsureWritableFolder(args.out, "--out");
   const Catalog catalog = LoadCatalog(dataset_path, {args.object});
   const ObjectModel& object = catalog.Find(args.object);
-  ViewPoint view_point{args.azimuth_deg * kDegToRad, args.elevation_deg * kDegToRad, args.distance,
-                       args.roll_deg * kDegToRad};
+  ViewPoint view_point{DegToRad(args.azimuth_deg), DegToRad(args.elevation_deg), args.distance,
+                       DegToRad(args.roll_deg)};
   // The config's test-view perturbations apply here too, seeded from its seed and the object.
   if (chain == nullptr)
     chain = std::make_shared<const PerturbationChain>(CreatePerturbationChain(options.perturb));
@@ -297,6 +305,16 @@ int Report(const std::vector<std::string>& runs, bool compare, const std::string
   } else {
     std::cout << SummaryTable(summaries[0], table_format, metric);
   }
+  return kExitOk;
+}
+
+// `evalrun show`: the files of one trial's view and its pose overlays.
+int Show(const std::string& folder, long long trial, const std::string& out) {
+  // Folders are made as files are written: nothing is made for a folder that is not a run.
+  const std::string target = !out.empty() ? out : fmt::format("{}/show/{}", folder, trial);
+  const ShowResult shown = ShowTrial(folder, trial, target);
+  std::cout << shown.summary;
+  for (const std::string& file : shown.files) std::cout << file << "\n";
   return kExitOk;
 }
 
@@ -406,10 +424,11 @@ void PrintOptionDocs() {
                "{\"type\": T, \"label\": row name, ...options}):\n\n";
   for (const std::string& type : DescriptorNames())
     PrintFieldDocs(DescriptorOptionDocs(type, "descriptors." + type));
-  std::cout << "\nPipelines without a descriptor (entries of `descriptors` too; the search "
-               "options are pose.scaling_series):\n\n";
-  PrintFieldDocs(DocumentOptions<ScalingSeriesPipelineOptions>(std::string("descriptors.") +
-                                                               kScalingSeriesType));
+  std::cout << "\nPipelines without a descriptor (entries of `descriptors` too; the Scaling "
+               "Series search options are pose.scaling_series):\n\n";
+  for (const PipelineRegistration& pipeline : Pipelines())
+    if (!pipeline.entry_type.empty())
+      PrintFieldDocs(pipeline.option_docs("descriptors." + pipeline.entry_type));
   std::cout << "\nDataset manifest keys (datasets/*.json|yaml; see datasets/README.md):\n\n";
   PrintFieldDocs(DocumentOptions<ManifestOptions>());
 }
@@ -433,7 +452,7 @@ int Main(int argc, char** argv) {
   ConfigureAllocatorForThroughput();
   // `evalrun CONFIG ...` is `evalrun run CONFIG ...`.
   std::vector<std::string> arguments(argv + 1, argv + argc);
-  static const char* kSubcommands[] = {"run", "render", "report", "merge", "list"};
+  static const char* kSubcommands[] = {"run", "render", "report", "merge", "show", "list"};
   if (!arguments.empty() && arguments[0][0] != '-' &&
       std::find(std::begin(kSubcommands), std::end(kSubcommands), arguments[0]) ==
           std::end(kSubcommands)) {
@@ -511,6 +530,14 @@ int Main(int argc, char** argv) {
   merge->add_option("--out", merge_out, "folder for the merged results")->required();
   merge->add_flag("--quiet", merge_quiet, "do not print the summary tables");
 
+  std::string show_folder, show_out;
+  long long show_trial = -1;
+  CLI::App* show = app.add_subcommand(
+      "show", "re-create the view one trial of a finished run saw, with its poses drawn over it");
+  show->add_option("folder", show_folder, "the run's results folder")->required();
+  show->add_option("trial", show_trial, "the trial (trials.csv's trial column)")->required();
+  show->add_option("--out", show_out, "output folder (default FOLDER/show/TRIAL)");
+
   std::string list_what, list_dataset;
   CLI::App* list = app.add_subcommand("list", "list config options or a dataset's objects");
   list->add_option("what", list_what, "options | objects")
@@ -532,6 +559,7 @@ int Main(int argc, char** argv) {
   if (report->parsed())
     return Report(report_runs, report_compare, report_format, report_metric, report_by_object);
   if (merge->parsed()) return Merge(merge_folders, merge_out, merge_quiet);
+  if (show->parsed()) return Show(show_folder, show_trial, show_out);
   if (list_what == "options") {
     PrintOptionDocs();
     return kExitOk;

@@ -23,5 +23,9 @@ class OptionError : public std::runtime_error {
 void CheckRange(const char* key, double value, double min, double max);
 void CheckPositive(const char* key, double value);
 void CheckNotEmpty(const char* key, const std::string& value);
+// A name that becomes one component of an output path (an experiment name, a row label, an
+// object id): non-empty, at most 200 bytes, no '/', '\\' or control characters, not "." or
+// "..", so no file it names can land outside the results folder.
+void CheckFileName(const char* key, const std::string& value);
 
 }  // namespace evalrun

@@ -1,5 +1,6 @@
 #include "config/fields.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -35,6 +36,19 @@ void CheckPositive(const char* key, double value) {
 
 void CheckNotEmpty(const char* key, const std::string& value) {
   if (value.empty()) throw OptionError(key, "expected a non-empty string, found \"\"");
+}
+
+void CheckFileName(const char* key, const std::string& value) {
+  const bool control = std::any_of(value.begin(), value.end(), [](char c) {
+    return static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
+  });
+  if (value.empty() || value.size() > 200 || value == "." || value == ".." || control ||
+      value.find_first_of("/\\") != std::string::npos)
+    throw OptionError(
+        key,
+        "expected a name usable as a file name (1-200 bytes, no '/', '\\' or "
+        "control characters, not \".\" or \"..\"), found " +
+            nlohmann::json(value).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
 }
 
 void FieldReader::RejectUnknownKeys() const {

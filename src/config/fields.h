@@ -325,4 +325,20 @@ std::string TypeName() {
 }
 }  // namespace fields_internal
 
+// A registry entry's config object: the "type" key that selected it beside that type's own
+// options, read as one struct so that an unknown key is reported against every known one
+// (descriptors, perturbations and pipelines in descriptors[] are all read this way).
+template <typename Options>
+struct TypedOptions {
+  std::string type;
+  Options options;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v("type", type, "the registry type");
+    options.VisitFields(v);
+  }
+  void Check() const { options.Check(); }
+};
+
 }  // namespace evalrun

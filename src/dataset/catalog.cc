@@ -20,6 +20,7 @@
 #include "dataset/model_files.h"
 #include "dataset/primitives.h"
 #include "dataset/texture.h"
+#include "geometry/angles.h"
 #include "util/error.h"
 #include "util/files.h"
 #include "util/hash.h"
@@ -210,7 +211,7 @@ Mesh GenerateCompound(const ObjectEntry& entry, const TessellationOptions& tesse
   content->Add("compound").Add(static_cast<uint64_t>(entry.parts.size()));
   for (const ObjectPart& part : entry.parts) {
     Mesh piece = Generate(part, s, tessellation, content);
-    const Eigen::Vector3d r = part.rotation_deg * (M_PI / 180.0);
+    const Eigen::Vector3d r = part.rotation_deg * kRadPerDeg;
     const Eigen::Matrix3f rotation = (Eigen::AngleAxisd(r.z(), Eigen::Vector3d::UnitZ()) *
                                       Eigen::AngleAxisd(r.y(), Eigen::Vector3d::UnitY()) *
                                       Eigen::AngleAxisd(r.x(), Eigen::Vector3d::UnitX()))

@@ -356,7 +356,7 @@ void ObjectPart::Check() const {
 }
 
 void ObjectEntry::Check() const {
-  CheckNotEmpty("id", id);
+  CheckFileName("id", id);  // it names folders of views and pictures
   for (char c : id) {
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.')
       throw OptionError("id", "expected letters, digits, '_', '-' or '.', found \"" + id + "\"");

@@ -127,7 +127,7 @@ class C3HlacDescriptor : public Descriptor {
   // sums grow with the voxel count, the binarised blocks are 0 for most colours): chi-squared
   // weighs each bin's difference by its size. The paper classifies with LSM and SVM after
   // bin-wise scaling; this is the nearest-neighbour baseline's distance.
-  std::string_view default_distance() const override { return "chi2"; }
+  DistanceType default_distance() const override { return DistanceType::kChiSquare; }
   nlohmann::json options() const override {
     nlohmann::json json = WriteOptions(options_);
     json["type"] = "c3hlac";

@@ -594,23 +594,6 @@ std::vector<float> CchModel::BlockOf(const std::vector<float>& signature, size_t
                                "a CCH signature or one block expected");
 }
 
-double HistogramIntersection(const float* a, const float* b, size_t n) {
-  // Eight independent partial sums: vectorisable without reassociating a single sum.
-  float partial[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-  size_t i = 0;
-  for (; i + 8 <= n; i += 8)
-    for (int j = 0; j < 8; ++j) partial[j] += std::min(a[i + j], b[i + j]);
-  double sum = 0;
-  for (; i < n; ++i) sum += std::min(a[i], b[i]);
-  for (float p : partial) sum += p;
-  return sum;
-}
-
-double HistogramIntersection(const std::vector<float>& a, const std::vector<float>& b) {
-  EVALRUN_CHECK(a.size() == b.size(), "histograms of one size expected");
-  return HistogramIntersection(a.data(), b.data(), a.size());
-}
-
 std::unique_ptr<Descriptor> CreateCch(const CchOptions& options) {
   options.Check();
   return std::make_unique<cch_internal::PaletteDescriptor<CchModel>>(
@@ -619,7 +602,7 @@ std::unique_ptr<Descriptor> CreateCch(const CchOptions& options) {
 }
 
 const CchModel* CchModelOf(const Descriptor& descriptor) {
-  return cch_internal::ModelOf<CchModel>(descriptor);
+  return cch_internal::ModelOf<CchModel>(descriptor, "cch");
 }
 
 }  // namespace evalrun

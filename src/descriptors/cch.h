@@ -52,6 +52,8 @@
 
 #include "config/check.h"
 #include "descriptors/descriptor.h"
+#include "descriptors/image_search.h"
+#include "histogram/distance.h"
 
 namespace evalrun {
 
@@ -261,10 +263,6 @@ class CchModel {
   std::vector<std::vector<uint8_t>> tables_;  // per object: 32^3 cell -> palette index
 };
 
-// Histogram intersection sum_i min(a_i, b_i) (eq. 1); 1 for identical normalised histograms.
-double HistogramIntersection(const std::vector<float>& a, const std::vector<float>& b);
-double HistogramIntersection(const float* a, const float* b, size_t n);
-
 // The model of a "cch" descriptor, null for any other descriptor.
 const CchModel* CchModelOf(const Descriptor& descriptor);
 
@@ -381,7 +379,7 @@ Signature DescribeObservation(
 // Fit gives its palettes, compared by histogram intersection (eq. 1). `type` and `no_image`
 // must outlive the descriptor (string literals).
 template <class Model>
-class PaletteDescriptor : public Descriptor {
+class PaletteDescriptor : public Descriptor, public ImageSearch {
  public:
   using Options = std::decay_t<decltype(std::declval<const Model&>().options())>;
 
@@ -390,7 +388,7 @@ class PaletteDescriptor : public Descriptor {
   std::string_view name() const override { return type_; }
   bool uses_color() const override { return true; }
   size_t dimension() const override { return model_.dimension(); }
-  std::string_view default_distance() const override { return "intersection"; }
+  DistanceType default_distance() const override { return DistanceType::kIntersection; }
   nlohmann::json options() const override {
     nlohmann::json json = WriteOptions(model_.options());
     json["type"] = std::string(type_);
@@ -412,6 +410,26 @@ class PaletteDescriptor : public Descriptor {
   }
   const Model& model() const { return model_; }
 
+  const ImageSearch* image_search() const override { return this; }
+  std::optional<size_t> ObjectIndex(std::string_view object_id) const override {
+    return palettes().ObjectIndex(object_id);
+  }
+  // Defined per model: SearchCch (cch_search.cc), SearchXyHistogram (xy_histogram.cc).
+  CchSearchResult Search(size_t object, const RgbImageView& image,
+                         const std::vector<std::vector<float>>& references,
+                         const CchSearchOptions& options) const override;
+  std::vector<float> WindowSignature(const RgbImageView& image, const PixelRect& window,
+                                     size_t object) const override {
+    const std::vector<float> block = model_.WindowQueryBlock(image, window, object);
+    std::vector<float> signature(model_.block_size() * model_.objects(), 0.f);
+    std::copy(block.begin(), block.end(),
+              signature.begin() + static_cast<std::ptrdiff_t>(object * model_.block_size()));
+    return signature;
+  }
+  std::vector<float> MaskQuerySignature(const RenderedView& view) const override {
+    return model_.MaskQuerySignature(view);
+  }
+
  private:
   const CchModel& palettes() const {
     if constexpr (std::is_same_v<Model, CchModel>)
@@ -424,11 +442,17 @@ class PaletteDescriptor : public Descriptor {
   std::string_view type_, no_image_;
 };
 
-// The model inside a PaletteDescriptor<Model>, null for any other descriptor.
+template <>
+CchSearchResult PaletteDescriptor<CchModel>::Search(
+    size_t object, const RgbImageView& image, const std::vector<std::vector<float>>& references,
+    const CchSearchOptions& options) const;
+
+// The model inside a PaletteDescriptor<Model> of registry type `type`, null for any other
+// descriptor (the registry makes every descriptor of that type a PaletteDescriptor<Model>).
 template <class Model>
-const Model* ModelOf(const Descriptor& descriptor) {
-  const auto* palette = dynamic_cast<const PaletteDescriptor<Model>*>(&descriptor);
-  return palette == nullptr ? nullptr : &palette->model();
+const Model* ModelOf(const Descriptor& descriptor, std::string_view type) {
+  if (descriptor.name() != type) return nullptr;
+  return &static_cast<const PaletteDescriptor<Model>&>(descriptor).model();
 }
 
 }  // namespace cch_internal

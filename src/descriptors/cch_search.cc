@@ -295,4 +295,15 @@ LocalisationScore ScoreLocalisation(const std::vector<CchCandidate>& candidates_
   return ScoreLocalisation(windows, mask, width, height, min_integrity);
 }
 
+namespace cch_internal {
+
+template <>
+CchSearchResult PaletteDescriptor<CchModel>::Search(
+    size_t object, const RgbImageView& image, const std::vector<std::vector<float>>& references,
+    const CchSearchOptions& options) const {
+  return SearchCch(model_, object, image, references, options);
+}
+
+}  // namespace cch_internal
+
 }  // namespace evalrun

@@ -11,6 +11,7 @@
 #include "config/document.h"
 #include "config/fields.h"
 #include "geometry/pose.h"
+#include "histogram/distance.h"
 #include "preprocess/point_set.h"
 #include "render/renderer.h"
 
@@ -45,15 +46,16 @@ struct Signature {
 // Compute must be const, re-entrant and thread-safe (one descriptor, many trial threads), and
 // deterministic: any randomness comes from a seed derived from the observation's content, never
 // from a global generator or the clock (PCL's ESF calls srand(time()): not through this).
+class ImageSearch;  // descriptors/image_search.h
+
 class Descriptor {
  public:
   virtual ~Descriptor() = default;
   virtual std::string_view name() const = 0;
   // Bins per histogram.
   virtual size_t dimension() const = 0;
-  // The distance its paper matches with, by the matcher's name ("chi2", "l1", "l2",
-  // "intersection", "hellinger").
-  virtual std::string_view default_distance() const = 0;
+  // The distance its paper matches with (the matcher's default for its rows).
+  virtual DistanceType default_distance() const = 0;
   // Throws DescriptorError (a recorded trial failure, not a crash) when the observation cannot
   // be described, e.g. fewer points than the descriptor needs.
   virtual Signature Compute(const Observation& observation) const = 0;
@@ -74,6 +76,9 @@ class Descriptor {
     (void)training;
     return nullptr;
   }
+  // Descriptors that can search a whole image for an object (cch, xy_histogram) return that
+  // capability here (alive as long as the descriptor); null for the others.
+  virtual const ImageSearch* image_search() const { return nullptr; }
 };
 
 // A per-trial failure: recorded with status and message, never stops a run.

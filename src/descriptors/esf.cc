@@ -123,7 +123,7 @@ class EsfDescriptor : public Descriptor {
   explicit EsfDescriptor(const EsfOptions& options) : options_(options) {}
   std::string_view name() const override { return "esf"; }
   size_t dimension() const override { return 640; }
-  std::string_view default_distance() const override { return "l1"; }
+  DistanceType default_distance() const override { return DistanceType::kL1; }
   nlohmann::json options() const override {
     nlohmann::json json = WriteOptions(options_);
     json["type"] = "esf";

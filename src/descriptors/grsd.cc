@@ -29,7 +29,7 @@ class GrsdDescriptor : public Descriptor {
   // dominate): chi-squared weighs each bin's difference by its size, so the rare surface-type
   // transitions that tell shapes apart still count. (The GRSD papers classify with SVMs and
   // subspaces, not nearest neighbours, so they name no distance.)
-  std::string_view default_distance() const override { return "chi2"; }
+  DistanceType default_distance() const override { return DistanceType::kChiSquare; }
   nlohmann::json options() const override {
     nlohmann::json json = WriteOptions(options_);
     json["type"] = "grsd";

@@ -250,7 +250,7 @@ class Grsd2Descriptor : public Descriptor {
   // dominate): chi-squared weighs each bin's difference by its size, so the rare transitions
   // that tell shapes apart still count. The paper classifies with LSM and SVM after bin-wise
   // scaling (src/match/classifier.h); this is the nearest-neighbour baseline's distance.
-  std::string_view default_distance() const override { return "chi2"; }
+  DistanceType default_distance() const override { return DistanceType::kChiSquare; }
   nlohmann::json options() const override {
     nlohmann::json json = WriteOptions(options_);
     json["type"] = "grsd2";

@@ -339,7 +339,7 @@ class OurCvfhDescriptor : public Descriptor {
   }
   std::string_view name() const override { return "ourcvfh"; }
   size_t dimension() const override { return 308; }
-  std::string_view default_distance() const override { return "l1"; }  // PCL's framework
+  DistanceType default_distance() const override { return DistanceType::kL1; }  // PCL's framework
   nlohmann::json options() const override {
     nlohmann::json json = WriteOptions(options_);
     json["type"] = "ourcvfh";

@@ -20,20 +20,6 @@
 namespace evalrun {
 namespace {
 
-// A config entry: "type" plus the descriptor's own options at the same level, so unknown keys
-// are reported against the full list of known ones.
-template <typename Options>
-struct Spec {
-  std::string type;
-  Options options;
-  template <class V>
-  void VisitFields(V& v) {
-    v("type", type, "descriptor type");
-    options.VisitFields(v);
-  }
-  void Check() const { options.Check(); }
-};
-
 struct Entry {
   const char* name;
   std::function<std::unique_ptr<Descriptor>(const nlohmann::json&, const std::string&,
@@ -47,7 +33,7 @@ Entry MakeEntry(const char* name, std::unique_ptr<Descriptor> (*factory)(const O
   return Entry{
       name,
       [factory](const nlohmann::json& spec, const std::string& key_path, const Document& document) {
-        Spec<Options> parsed;
+        TypedOptions<Options> parsed;
         ReadOptions(document, spec, key_path, &parsed);
         return factory(parsed.options);
       },

@@ -53,7 +53,9 @@ class VcshDescriptor : public Descriptor {
   std::string_view name() const override { return "vcsh"; }
   bool uses_color() const override { return true; }
   size_t dimension() const override { return kDimension; }
-  std::string_view default_distance() const override { return "chi2"; }  // the paper's 3.4
+  DistanceType default_distance() const override {
+    return DistanceType::kChiSquare;
+  }  // the paper's 3.4
   nlohmann::json options() const override {
     nlohmann::json json = WriteOptions(options_);
     json["type"] = "vcsh";

@@ -15,7 +15,7 @@ class VfhDescriptor : public Descriptor {
   }
   std::string_view name() const override { return "vfh"; }
   size_t dimension() const override { return 308; }
-  std::string_view default_distance() const override { return "l1"; }  // PCL's framework
+  DistanceType default_distance() const override { return DistanceType::kL1; }  // PCL's framework
   nlohmann::json options() const override {
     nlohmann::json json = WriteOptions(options_);
     json["type"] = "vfh";

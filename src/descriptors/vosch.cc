@@ -36,7 +36,7 @@ class VoschDescriptor : public Descriptor {
   // first-order sums, mostly-zero binarised blocks): chi-squared weighs each difference by the
   // bin's size. The paper classifies with LSM and SVM after bin-wise scaling
   // (src/match/classifier.h); this is the nearest-neighbour baseline's distance.
-  std::string_view default_distance() const override { return "chi2"; }
+  DistanceType default_distance() const override { return DistanceType::kChiSquare; }
   nlohmann::json options() const override {
     nlohmann::json json = WriteOptions(options_);
     json["type"] = std::string(name());

@@ -168,7 +168,18 @@ std::unique_ptr<Descriptor> CreateXyHistogram(const XyHistogramOptions& options)
 }
 
 const XyHistogramModel* XyHistogramModelOf(const Descriptor& descriptor) {
-  return cch_internal::ModelOf<XyHistogramModel>(descriptor);
+  return cch_internal::ModelOf<XyHistogramModel>(descriptor, "xy_histogram");
 }
+
+namespace cch_internal {
+
+template <>
+CchSearchResult PaletteDescriptor<XyHistogramModel>::Search(
+    size_t object, const RgbImageView& image, const std::vector<std::vector<float>>& references,
+    const CchSearchOptions& options) const {
+  return SearchXyHistogram(model_, object, image, references, options);
+}
+
+}  // namespace cch_internal
 
 }  // namespace evalrun

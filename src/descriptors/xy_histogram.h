@@ -75,4 +75,11 @@ CchSearchResult SearchXyHistogram(const XyHistogramModel& model, size_t object,
                                   const std::vector<std::vector<float>>& references,
                                   const CchSearchOptions& options = {});
 
+namespace cch_internal {
+template <>
+CchSearchResult PaletteDescriptor<XyHistogramModel>::Search(
+    size_t object, const RgbImageView& image, const std::vector<std::vector<float>>& references,
+    const CchSearchOptions& options) const;
+}  // namespace cch_internal
+
 }  // namespace evalrun

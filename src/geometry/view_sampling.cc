@@ -2,10 +2,10 @@
 
 #include <cmath>
 
+#include "geometry/angles.h"
+
 namespace evalrun {
-namespace {
-constexpr double kDegToRad = M_PI / 180.0;
-}
+namespace {}
 
 Pose CamFromModelForView(const ViewPoint& view) {
   const double ce = std::cos(view.elevation), se = std::sin(view.elevation);
@@ -32,10 +32,9 @@ std::vector<ViewPoint> GridViews(const GridViewOptions& options) {
   std::vector<ViewPoint> views;
   const int azimuth_count = static_cast<int>(std::lround(360.0 / options.azimuth_step_deg));
   for (int e = 0; e < options.elevation_count; ++e) {
-    const double elevation =
-        (options.first_elevation_deg + e * options.elevation_step_deg) * kDegToRad;
+    const double elevation = DegToRad(options.first_elevation_deg + e * options.elevation_step_deg);
     for (int a = 0; a < azimuth_count; ++a) {
-      views.push_back({a * options.azimuth_step_deg * kDegToRad, elevation, options.distance, 0});
+      views.push_back({DegToRad(a * options.azimuth_step_deg), elevation, options.distance, 0});
     }
   }
   return views;

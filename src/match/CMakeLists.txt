@@ -1,7 +1,7 @@
 evalrun_library(match
-  SOURCES brute_force.cc classifier.cc database.cc distance.cc kdtree.cc lsm.cc matcher.cc svm.cc
-  DEPS evalrun_config evalrun_util)
-# Distances must have the same bits in every build: no fused multiply-adds, whatever -march.
+  SOURCES brute_force.cc classifier.cc database.cc kdtree.cc lsm.cc matcher.cc svm.cc
+  DEPS evalrun_histogram evalrun_config evalrun_util)
+# The searches sum distances with histogram/kernels.h: the same bits in every build: no fused multiply-adds, whatever -march.
 # No errno from sqrt (never read), so that Hellinger's square roots vectorise.
 target_compile_options(evalrun_match PRIVATE -ffp-contract=off -fno-math-errno)
 # The SVM trains with OpenCV's ml module; OpenCV and Eigen stay inside lsm.cc and svm.cc.

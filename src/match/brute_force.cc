@@ -5,17 +5,17 @@
 #include <numeric>
 #include <vector>
 
-#include "match/kernels.h"
+#include "histogram/kernels.h"
 
 namespace evalrun {
 
 namespace {
 
-using match_internal::AddBlock;
-using match_internal::AlignedVector;
-using match_internal::kLanes;
-using match_internal::SumBlocks;
-using match_internal::SumLanes;
+using histogram_internal::AddBlock;
+using histogram_internal::AlignedVector;
+using histogram_internal::kLanes;
+using histogram_internal::SumBlocks;
+using histogram_internal::SumLanes;
 
 // Entries of the pilot pass (evenly spaced, so every object's views are sampled).
 constexpr size_t kPilotEntries = 1024;
@@ -61,7 +61,7 @@ PreparedQuery Prepare(Bins query, size_t stride) {
   PreparedQuery prepared;
   prepared.values.resize(stride);
   for (size_t i = 0; i < stride; ++i) prepared.values[i] = M::Prepare(raw[i]);
-  prepared.offset = match_internal::QueryOffset(raw.data(), blocks);
+  prepared.offset = histogram_internal::QueryOffset(raw.data(), blocks);
 
   std::vector<float> mass(blocks, 0.0f);
   for (size_t i = 0; i < stride; ++i) mass[i / kLanes] += std::fabs(raw[i]);
@@ -92,7 +92,7 @@ PreparedQuery Prepare(Bins query, size_t stride) {
 template <typename M>
 inline bool Survives(const PreparedQuery& q, const float* row, size_t blocks, float slack,
                      float bound, size_t* summed) {
-  match_internal::Lanes lanes = {};
+  histogram_internal::Lanes lanes = {};
   const float* values = q.ordered.data();
   const uint32_t* order = q.order.data();
   size_t b = 0;
@@ -177,7 +177,7 @@ BruteForceMatcher::BruteForceMatcher(std::shared_ptr<const Database> database,
 
 void BruteForceMatcher::SearchInto(const std::vector<Bins>& histograms, TopK* result) const {
   const Database& db = database();
-  match_internal::WithMetric(distance(), [&](auto metric) {
+  histogram_internal::WithMetric(distance(), [&](auto metric) {
     using M = decltype(metric);
     for (size_t h = 0; h < histograms.size(); ++h)
       Scan<M>(db, Prepare<M>(histograms[h], db.stride()), static_cast<int32_t>(h),

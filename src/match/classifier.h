@@ -15,8 +15,8 @@
 #include <vector>
 
 #include "config/check.h"
+#include "histogram/distance.h"
 #include "match/database.h"
-#include "match/distance.h"
 
 namespace evalrun {
 

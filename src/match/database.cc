@@ -114,7 +114,7 @@ T Get(const char* bytes, size_t offset) {
 }
 
 // Bytes in memory.
-class MemoryReader : public match_internal::ByteReader {
+class MemoryReader : public histogram_internal::ByteReader {
  public:
   explicit MemoryReader(std::string_view bytes) : bytes_(bytes) {}
   void Read(void* out, size_t size) override {
@@ -129,7 +129,7 @@ class MemoryReader : public match_internal::ByteReader {
 };
 
 // A file, read piece by piece straight into the database (no 237 MB staging copy).
-class FileReader : public match_internal::ByteReader {
+class FileReader : public histogram_internal::ByteReader {
  public:
   FileReader(std::ifstream& in, const std::string& path) : in_(in), path_(path) {}
   void Read(void* out, size_t size) override {
@@ -215,7 +215,7 @@ std::string Database::Serialize() const {
   return out;
 }
 
-Database Database::ReadFrom(match_internal::ByteReader& reader, uint64_t size,
+Database Database::ReadFrom(histogram_internal::ByteReader& reader, uint64_t size,
                             const std::string& source) {
   EVALRUN_CHECK(HostIsLittleEndian(), "the database format is little-endian");
   char header[kHeaderBytes];

@@ -16,7 +16,7 @@
 #include <utility>
 #include <vector>
 
-#include "match/distance.h"
+#include "histogram/distance.h"
 
 namespace evalrun {
 
@@ -31,7 +31,7 @@ struct EntryLabel {
   }
 };
 
-namespace match_internal {
+namespace histogram_internal {
 
 // std::allocator with 64-byte alignment (cache lines; AVX-512 loads).
 template <typename T>
@@ -63,7 +63,7 @@ class ByteReader {
   virtual void Read(void* out, size_t size) = 0;
 };
 
-}  // namespace match_internal
+}  // namespace histogram_internal
 
 class Database {
  public:
@@ -111,13 +111,13 @@ class Database {
 
  private:
   // Reads the `size`-byte file format from `reader`.
-  static Database ReadFrom(match_internal::ByteReader& reader, uint64_t size,
+  static Database ReadFrom(histogram_internal::ByteReader& reader, uint64_t size,
                            const std::string& source);
 
   size_t dimension_;
   size_t stride_;
   int32_t object_count_ = 0;
-  match_internal::AlignedVector<float> values_;
+  histogram_internal::AlignedVector<float> values_;
   std::vector<EntryLabel> labels_;
   std::string metadata_;
 };

@@ -4,7 +4,7 @@
 #include <numeric>
 #include <string>
 
-#include "match/kernels.h"
+#include "histogram/kernels.h"
 #include "util/error.h"
 #include "util/parallel.h"
 #include "util/random.h"
@@ -14,7 +14,7 @@ namespace evalrun {
 
 namespace {
 
-using match_internal::kLanes;
+using histogram_internal::kLanes;
 
 // FLANN's KDTreeIndex constants: points sampled for a node's mean and variance, and the
 // number of highest-variance dimensions the split dimension is drawn from.
@@ -178,16 +178,16 @@ void KdTreeMatcher::SearchInto(const std::vector<Bins>& histograms, TopK* result
   const size_t stride = db.stride();
   const size_t blocks = stride / kLanes;
   const size_t max_checks = static_cast<size_t>(options_.checks);
-  match_internal::WithMetric(distance(), [&](auto metric) {
+  histogram_internal::WithMetric(distance(), [&](auto metric) {
     using M = decltype(metric);
-    match_internal::AlignedVector<float> raw(stride), prepared(stride);
+    histogram_internal::AlignedVector<float> raw(stride), prepared(stride);
     std::vector<uint64_t> checked((db.size() + 63) / 64);
     std::vector<Branch> heap;
     for (size_t h = 0; h < histograms.size(); ++h) {
       std::fill(raw.begin(), raw.end(), 0.0f);
       std::copy(histograms[h].data, histograms[h].data + histograms[h].size, raw.begin());
       for (size_t i = 0; i < stride; ++i) prepared[i] = M::Prepare(raw[i]);
-      const float offset = match_internal::QueryOffset(raw.data(), blocks);
+      const float offset = histogram_internal::QueryOffset(raw.data(), blocks);
       std::fill(checked.begin(), checked.end(), 0);
       heap.clear();
       size_t checks = 0;
@@ -208,8 +208,8 @@ void KdTreeMatcher::SearchInto(const std::vector<Bins>& histograms, TopK* result
             word |= bit;
             ++checks;
             float sum;
-            if (match_internal::SumBlocksBounded<M>(prepared.data(), db.row(entry), blocks, offset,
-                                                    result->BoundFor(entry), &sum))
+            if (histogram_internal::SumBlocksBounded<M>(prepared.data(), db.row(entry), blocks,
+                                                        offset, result->BoundFor(entry), &sum))
               result->Offer(M::Finish(sum, offset), entry, static_cast<int32_t>(h));
             return;
           }

@@ -137,9 +137,9 @@ MatcherType ParseMatcherType(std::string_view name) {
 
 std::unique_ptr<Matcher> CreateMatcher(const MatcherOptions& options,
                                        std::shared_ptr<const Database> database,
-                                       std::string_view default_distance, uint64_t seed,
-                                       int threads) {
-  const std::string_view name = options.distance.empty() ? default_distance : options.distance;
+                                       DistanceType default_distance, uint64_t seed, int threads) {
+  const std::string_view name =
+      options.distance.empty() ? DistanceName(default_distance) : options.distance;
   const DistanceType distance = ParseDistance(name);
   if (options.type == MatcherType::kKdTree) {
     if (!KdTreeSupports(distance))

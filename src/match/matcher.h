@@ -16,9 +16,9 @@
 #include <vector>
 
 #include "config/fields.h"
+#include "histogram/distance.h"
 #include "match/classifier.h"
 #include "match/database.h"
-#include "match/distance.h"
 
 namespace evalrun {
 
@@ -159,7 +159,7 @@ MatcherType ParseMatcherType(std::string_view name);
 // for every thread count.
 std::unique_ptr<Matcher> CreateMatcher(const MatcherOptions& options,
                                        std::shared_ptr<const Database> database,
-                                       std::string_view default_distance, uint64_t seed,
+                                       DistanceType default_distance, uint64_t seed,
                                        int threads = 0);
 
 }  // namespace evalrun

@@ -6,12 +6,11 @@
 
 #include <Eigen/Geometry>
 
+#include "geometry/angles.h"
 #include "util/error.h"
 
 namespace evalrun {
 namespace {
-
-constexpr double kDegPerRad = 180.0 / M_PI;
 
 // Identity first, then the listed rotations: the discrete group, or the flips of kContinuous.
 std::vector<Eigen::Matrix3d> WithIdentity(const std::vector<Eigen::Matrix3d>& rotations) {
@@ -51,7 +50,7 @@ double RotationErrorDeg(const Pose& est_cam_from_model, const Pose& gt_cam_from_
       break;
     }
   }
-  return best * kDegPerRad;
+  return RadToDeg(best);
 }
 
 double TranslationErrorMm(const Pose& est_cam_from_model, const Pose& gt_cam_from_model,
@@ -84,7 +83,7 @@ double YawErrorDeg(const Pose& est_cam_from_model, const Pose& gt_cam_from_model
     if (twist > M_PI) twist = 2 * M_PI - twist;
     best = std::min(best, twist);
   }
-  return best * kDegPerRad;
+  return RadToDeg(best);
 }
 
 std::vector<Pose> SymmetryTransforms(const Symmetry& symmetry, double max_step_rad) {

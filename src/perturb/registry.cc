@@ -27,21 +27,6 @@ namespace evalrun {
 
 namespace {
 
-// A perturbation's options plus the "type" key that selected it, so the standard reader sees
-// every key of the JSON object and rejects the ones neither knows.
-template <class Options>
-struct TypedOptions {
-  std::string type;
-  Options options;
-
-  template <class V>
-  void VisitFields(V& v) {
-    v("type", type, "perturbation type");
-    options.VisitFields(v);
-  }
-  void Check() const { options.Check(); }
-};
-
 struct Entry {
   std::string type;
   std::string doc;

@@ -134,7 +134,7 @@ RefineResult Failure(const Pose& initial, int iterations, std::string message) {
 void RefineOptions::Check() const {
   CheckPositive("max_correspondence_mm", max_correspondence_mm);
   CheckRange("max_iterations", max_iterations, 1, 100000);
-  CheckPositive("max_time_ms", max_time_ms);
+  CheckRange("max_time_ms", max_time_ms, 0, 1e9);
   CheckRange("max_points", max_points, 1, 1e8);
   CheckRange("convergence_mm", convergence_mm, 0, 1e6);
   CheckRange("min_correspondences", min_correspondences, 3, 1e8);
@@ -184,7 +184,7 @@ RefineResult RefinePose(const PointSet& observed, const PoseModel& model,
       }
       if (iterations >= options.max_iterations) break;
       // Checked after a step, so every refinement makes at least one.
-      if (timer.ElapsedMs() > options.max_time_ms) {
+      if (options.max_time_ms > 0 && timer.ElapsedMs() > options.max_time_ms) {
         note = fmt::format("{}: stopped at the time cap ({} ms) after {} iterations", name,
                            options.max_time_ms, iterations);
         break;

@@ -25,7 +25,7 @@ struct RefineOptions {
   RefineMethod method = RefineMethod::kPointToPlane;
   double max_correspondence_mm = 15;
   int max_iterations = 30;
-  double max_time_ms = 200;
+  double max_time_ms = 0;  // none: a result must not depend on how busy the machine is
   int max_points = 1000;
   double convergence_mm = 0.01;
   int min_correspondences = 10;
@@ -40,8 +40,9 @@ struct RefineOptions {
       "observed points farther than this from the posed model are left out of a step");
     v("max_iterations", max_iterations, "ICP steps at most");
     v("max_time_ms", max_time_ms,
-      "wall-clock cap per refinement: past it the current estimate is kept (a safety net; "
-      "binding it makes results depend on machine speed)");
+      "wall-clock cap per refinement, 0 = none (the default: max_iterations bounds the work); "
+      "past a cap the current estimate is kept, so a binding cap makes results depend on the "
+      "machine's speed and load, and manifest.json lists it under wall_clock_caps");
     v("max_points", max_points, "observed points used (an evenly strided subsample)");
     v("convergence_mm", convergence_mm,
       "stop when a step moves every matched point less than this");

@@ -9,6 +9,8 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "geometry/angles.h"
+
 namespace evalrun {
 namespace {
 
@@ -96,7 +98,6 @@ RenderRefineResult RefineByRendering(const Pose& start, const ModelAxes& model_a
                  half_turn);
     }
   }
-  const double to_rad = M_PI / 180;
   for (double step = options.start_step_deg; step >= options.min_step_deg * (1 - 1e-9); step /= 2) {
     bool improved = true;
     while (improved && best.renders < options.max_renders) {
@@ -105,7 +106,7 @@ RenderRefineResult RefineByRendering(const Pose& start, const ModelAxes& model_a
         for (const double sign : {1.0, -1.0}) {
           if (best.renders >= options.max_renders) break;
           improved |= consider(TurnAboutModelAxis(best.cam_from_model, model_axes.centroid,
-                                                  model_axes.axes.col(a), sign * step * to_rad),
+                                                  model_axes.axes.col(a), DegToRad(sign * step)),
                                best.half_turn);
         }
       }

@@ -5,11 +5,12 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "geometry/angles.h"
+
 namespace evalrun {
 namespace {
 
 constexpr double kTwoPi = 2 * M_PI;
-constexpr double kDegree = M_PI / 180;
 constexpr double kKernelReach = 5.0;  // sigmas: exp(-12.5) < 4e-6 of the peak beyond
 
 double Wrap(double angle) {
@@ -121,7 +122,7 @@ YawEstimate EstimateYaw(const std::vector<double>& match, const std::vector<doub
                         const YawVoteOptions& options) {
   options.Check();
   CheckInputs(match, yaw_rad);
-  const double separation = options.min_mode_separation_deg * kDegree;
+  const double separation = DegToRad(options.min_mode_separation_deg);
   YawEstimate estimate;
   if (options.sigma_deg == 0) {
     // Winner-takes-all: the first of the largest mu_i; modes among the training yaws in
@@ -144,7 +145,7 @@ YawEstimate EstimateYaw(const std::vector<double>& match, const std::vector<doub
     return estimate;
   }
   const std::vector<double> p =
-      YawLikelihood(match, yaw_rad, options.sigma_deg * kDegree, options.grid_deg * kDegree);
+      YawLikelihood(match, yaw_rad, DegToRad(options.sigma_deg), DegToRad(options.grid_deg));
   const size_t n = p.size();
   const double step = kTwoPi / static_cast<double>(n);
   estimate.mean = std::accumulate(p.begin(), p.end(), 0.0) / static_cast<double>(n);

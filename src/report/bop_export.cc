@@ -8,6 +8,7 @@
 
 #include "report/bop.h"
 #include "util/error.h"
+#include "util/files.h"
 
 namespace evalrun {
 
@@ -31,7 +32,9 @@ std::vector<std::string> WriteBopResults(const std::string& folder, const Experi
     for (const TrialRow& row : rows) {
       const std::optional<Pose> pose = row.EstimatedPose();
       if (row.detection || row.descriptor != entry.label || !pose) continue;
-      if (row.status != "ok" && row.status != "refine_failed" && row.status != "unscored") continue;
+      if (row.status != TrialStatus::kOk && row.status != TrialStatus::kRefineFailed &&
+          row.status != TrialStatus::kUnscored)
+        continue;
       const auto object = bop_id.find(row.predicted_object);
       const auto condition = condition_index.find(row.condition);
       if (object == bop_id.end() || condition == condition_index.end()) continue;
@@ -48,8 +51,8 @@ std::vector<std::string> WriteBopResults(const std::string& folder, const Experi
     SumTimesPerImage(&estimates);  // BOP wants one time per image
     std::error_code ec;
     std::filesystem::create_directories(folder + "/bop", ec);
-    const std::string path =
-        fmt::format("{}/bop/evalrun-{}_{}-test.csv", folder, entry.label, experiment.options.name);
+    const std::string path = PathInside(
+        folder, fmt::format("bop/evalrun-{}_{}-test.csv", entry.label, experiment.options.name));
     WriteBopCsv(path, estimates);
     written.push_back(path);
   }

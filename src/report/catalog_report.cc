@@ -6,13 +6,12 @@
 
 #include <fmt/format.h>
 
+#include "geometry/angles.h"
 #include "report/table.h"
 #include "util/files.h"
 
 namespace evalrun {
 namespace {
-
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 struct Stats {
   double mean = 0, median = 0, p95 = 0, min = 0, max = 0;
@@ -116,9 +115,9 @@ void WriteCatalogReport(const Experiment& experiment, const RunContext& context,
   for (const ViewRecord& v : result.views) {
     views.AddRow(
         {v.object, v.view_set, std::to_string(v.view),
-         fmt::format("{:.3f}", v.view_point.azimuth * kRadToDeg),
-         fmt::format("{:.3f}", v.view_point.elevation * kRadToDeg),
-         fmt::format("{:.3f}", v.view_point.roll * kRadToDeg),
+         fmt::format("{:.3f}", RadToDeg(v.view_point.azimuth)),
+         fmt::format("{:.3f}", RadToDeg(v.view_point.elevation)),
+         fmt::format("{:.3f}", RadToDeg(v.view_point.roll)),
          fmt::format("{:.1f}", v.view_point.distance * 1000), std::to_string(v.mask_pixels),
          std::to_string(v.points), fmt::format("{:.1f}", v.depth_min * 1000),
          fmt::format("{:.1f}", v.depth_max * 1000), fmt::format("{:.1f}", v.mean_rgb[0]),

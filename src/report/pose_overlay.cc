@@ -1,6 +1,7 @@
 #include "report/pose_overlay.h"
 
 #include <algorithm>
+#include <cctype>
 #include <climits>
 #include <cmath>
 #include <string_view>
@@ -238,6 +239,21 @@ std::vector<OverlayStatus> WritePoseOverlayPng(const std::string& path,
   WriteFileAtomic(path,
                   std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
   return statuses;
+}
+
+std::vector<Eigen::Vector3f> OutlinePoints(const ObjectModel& object) {
+  constexpr size_t kOutlinePoints = 6000;
+  const std::vector<Eigen::Vector3f>& all = object.mesh.positions;
+  const size_t stride = std::max<size_t>(1, all.size() / kOutlinePoints);
+  std::vector<Eigen::Vector3f> points;
+  for (size_t i = 0; i < all.size(); i += stride) points.push_back(all[i]);
+  return points;
+}
+
+std::string SafeFileName(std::string name) {
+  for (char& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') c = '_';
+  return name;
 }
 
 }  // namespace evalrun

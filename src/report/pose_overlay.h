@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 
+#include "dataset/catalog.h"
 #include "geometry/pose.h"
 #include "render/camera.h"
 
@@ -72,5 +73,13 @@ std::vector<OverlayStatus> WritePoseOverlayPng(const std::string& path,
                                                const std::vector<uint8_t>& rgb,
                                                const std::vector<OverlayPose>& poses,
                                                const PoseOverlayOptions& options = {});
+
+// Enough of `object`'s mesh vertices (evenly strided) for a closed silhouette at Kinect
+// resolution, few enough to draw fast: OverlayPose::model_points.
+std::vector<Eigen::Vector3f> OutlinePoints(const ObjectModel& object);
+
+// `name` with every character but letters, digits, '-', '_' and '.' replaced by '_': a row
+// label in a picture's file name.
+std::string SafeFileName(std::string name);
 
 }  // namespace evalrun

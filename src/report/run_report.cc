@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <set>
 
 #include <fmt/format.h>
 
@@ -18,55 +19,160 @@
 namespace evalrun {
 namespace {
 
-// The fixed columns of trials.csv around the sweep columns (DESIGN.md names, then extras).
-const std::vector<std::string> kLeadingColumns = {"trial", "descriptor"};
-const std::vector<std::string> kTrailingColumns = {"object",
-                                                   "view",
-                                                   "view_azimuth_deg",
-                                                   "view_elevation_deg",
-                                                   "view_roll_deg",
-                                                   "view_distance_m",
-                                                   "points",
-                                                   "predicted_object",
-                                                   "rank",
-                                                   "correct",
-                                                   "match_distance",
-                                                   "truth_distance",
-                                                   "rot_err_deg",
-                                                   "trans_err_mm",
-                                                   "add_mm",
-                                                   "adds_mm",
-                                                   "yaw_err_deg",
-                                                   "pose_ok",
-                                                   "inlier_fraction",
-                                                   "render_score",
-                                                   "icp_iterations",
-                                                   "yaw_confidence",
-                                                   "loc",
-                                                   "winnr",
-                                                   "winsz",
-                                                   "int",
-                                                   "t_render_ms",
-                                                   "t_preprocess_ms",
-                                                   "t_feature_ms",
-                                                   "t_match_ms",
-                                                   "t_pose_ms",
-                                                   "cluster",
-                                                   "icp_rmse_mm",
-                                                   "est_pose",
-                                                   "status",
-                                                   "message"};
+// The fixed columns of trials.csv, from TrialRow::VisitColumns: before the sweep's columns
+// ("trial", "descriptor") and after them.
+struct ColumnNames {
+  std::vector<std::string> leading, trailing;
+  bool after_condition = false;
+  template <class T>
+  void operator()(const char* name, const T&) {
+    (after_condition ? trailing : leading).push_back(name);
+  }
+  void JsonOnly(const char*, bool) {}
+  void Condition(const std::vector<nlohmann::json>&) { after_condition = true; }
+  void Extras(const std::map<std::string, double>&) {}
+};
+
+const ColumnNames& Columns() {
+  static const ColumnNames names = [] {
+    ColumnNames n;
+    const TrialRow row;
+    TrialRow::VisitColumns(row, n);
+    return n;
+  }();
+  return names;
+}
 
 std::string Number(double value) { return std::isnan(value) ? "" : fmt::format("{}", value); }
-
-std::string PoseCell(const std::vector<double>& values) {
-  return fmt::format("{}", fmt::join(values, " "));
-}
 
 // A sweep value as a CSV cell: strings bare, everything else as JSON.
 std::string SweepCell(const nlohmann::json& value) {
   return value.is_string() ? value.get<std::string>() : value.dump();
 }
+
+// One row's cells, in the header's order (`extras`: the extra columns' names).
+class CsvCells {
+ public:
+  CsvCells(const std::vector<std::string>& extras, std::vector<std::string>* cells)
+      : extras_(extras), cells_(*cells) {}
+  void operator()(const char*, double value) { cells_.push_back(Number(value)); }
+  void operator()(const char*, bool value) { cells_.push_back(value ? "1" : "0"); }
+  void operator()(const char*, const std::string& value) { cells_.push_back(value); }
+  void operator()(const char*, TrialStatus value) {
+    cells_.push_back(std::string(StatusName(value)));
+  }
+  void operator()(const char*, const std::vector<double>& values) {
+    cells_.push_back(fmt::format("{}", fmt::join(values, " ")));
+  }
+  template <class T>
+  void operator()(const char*, const T& value) {
+    cells_.push_back(std::to_string(value));
+  }
+  void JsonOnly(const char*, bool) {}
+  void Condition(const std::vector<nlohmann::json>& values) {
+    for (const nlohmann::json& value : values) cells_.push_back(SweepCell(value));
+  }
+  void Extras(const std::map<std::string, double>& extras) {
+    for (const std::string& name : extras_) {
+      const auto found = extras.find(name);
+      cells_.push_back(found == extras.end() ? "" : Number(found->second));
+    }
+  }
+
+ private:
+  const std::vector<std::string>& extras_;
+  std::vector<std::string>& cells_;
+};
+
+// One line's cells into a row; errors name the file, the line and the column.
+class CsvParser {
+ public:
+  CsvParser(const std::string& path, size_t line, const std::vector<std::string>& header,
+            const std::vector<std::string>& cells, const std::vector<SweepAxis>& sweep)
+      : path_(path), line_(line), header_(header), c_(cells), sweep_(sweep) {}
+
+  void operator()(const char*, double& value) {
+    if (c_[i_].empty()) {
+      value = TrialRow::kNaN;
+      ++i_;
+      return;
+    }
+    value = Real();
+  }
+  void operator()(const char*, bool& value) {
+    if (c_[i_] != "0" && c_[i_] != "1") throw Fail("0 or 1");
+    value = c_[i_++] == "1";
+  }
+  void operator()(const char*, std::string& value) { value = c_[i_++]; }
+  void operator()(const char*, TrialStatus& value) {
+    const std::optional<TrialStatus> status = ParseStatus(c_[i_]);
+    if (!status) throw Fail("a status (ok, failed, rejected, refine_failed, not_found, unscored)");
+    value = *status;
+    ++i_;
+  }
+  // Space-separated, exactly 12 of them (R row-major and t), or an empty cell.
+  void operator()(const char*, std::vector<double>& values) {
+    values.clear();
+    const char* at = c_[i_].c_str();
+    while (*at != '\0') {
+      char* end = nullptr;
+      values.push_back(std::strtod(at, &end));
+      if (end == at) throw Fail("space-separated numbers");
+      at = end;
+      while (*at == ' ') ++at;
+    }
+    if (!values.empty() && values.size() != 12) throw Fail("12 numbers or nothing");
+    ++i_;
+  }
+  template <class T>
+  void operator()(const char*, T& value) {
+    char* end = nullptr;
+    const long long parsed = std::strtoll(c_[i_].c_str(), &end, 10);
+    if (c_[i_].empty() || *end != '\0') throw Fail("an integer");
+    value = static_cast<T>(parsed);
+    ++i_;
+  }
+  void JsonOnly(const char*, bool&) {}
+  void Condition(std::vector<nlohmann::json>& values) {
+    for (const SweepAxis& axis : sweep_) {
+      const auto match =
+          std::find_if(axis.values.begin(), axis.values.end(),
+                       [&](const nlohmann::json& v) { return SweepCell(v) == c_[i_]; });
+      if (match == axis.values.end()) throw Fail("one of the sweep's values");
+      values.push_back(*match);
+      ++i_;
+    }
+  }
+  void Extras(std::map<std::string, double>& extras) {
+    for (; i_ < c_.size(); ++i_) {
+      if (c_[i_].empty()) continue;
+      char* end = nullptr;
+      const double value = std::strtod(c_[i_].c_str(), &end);
+      if (*end != '\0') throw Fail("a number");
+      extras[header_[i_]] = value;
+    }
+  }
+
+ private:
+  double Real() {
+    char* end = nullptr;
+    const double value = std::strtod(c_[i_].c_str(), &end);
+    if (*end != '\0') throw Fail("a number");
+    ++i_;
+    return value;
+  }
+  InputError Fail(const char* what) const {
+    return InputError(fmt::format("{}: line {}: {}: expected {}, found \"{}\"", path_, line_,
+                                  header_[i_], what, c_[i_]));
+  }
+
+  const std::string& path_;
+  size_t line_;
+  const std::vector<std::string>& header_;
+  const std::vector<std::string>& c_;
+  const std::vector<SweepAxis>& sweep_;
+  size_t i_ = 0;
+};
 
 nlohmann::json Json(double value) {
   return std::isnan(value) ? nlohmann::json(nullptr) : nlohmann::json(value);
@@ -114,50 +220,20 @@ SummaryPlan SummaryPlan::Of(const Experiment& experiment, const std::vector<Trai
 }
 
 std::string TrialsCsv(const std::vector<TrialRow>& rows, const std::vector<SweepAxis>& sweep) {
+  const ColumnNames& columns = Columns();
   Table table;
-  table.header = kLeadingColumns;
+  table.header = columns.leading;
   for (const SweepAxis& axis : sweep) table.header.push_back(axis.key);
-  table.header.insert(table.header.end(), kTrailingColumns.begin(), kTrailingColumns.end());
-  for (const TrialRow& r : rows) {
-    std::vector<std::string> cells{std::to_string(r.trial), r.descriptor};
-    for (const nlohmann::json& value : r.condition) cells.push_back(SweepCell(value));
-    for (std::string cell : {r.object,
-                             std::to_string(r.view),
-                             Number(r.view_azimuth_deg),
-                             Number(r.view_elevation_deg),
-                             Number(r.view_roll_deg),
-                             Number(r.view_distance_m),
-                             std::to_string(r.points),
-                             r.predicted_object,
-                             std::to_string(r.rank),
-                             std::string(r.correct ? "1" : "0"),
-                             Number(r.match_distance),
-                             Number(r.truth_distance),
-                             Number(r.rot_err_deg),
-                             Number(r.trans_err_mm),
-                             Number(r.add_mm),
-                             Number(r.adds_mm),
-                             Number(r.yaw_err_deg),
-                             std::string(r.pose_ok ? "1" : "0"),
-                             Number(r.inlier_fraction),
-                             Number(r.render_score),
-                             std::to_string(r.icp_iterations),
-                             Number(r.yaw_confidence),
-                             std::to_string(r.loc),
-                             std::to_string(r.winnr),
-                             Number(r.winsz),
-                             Number(r.integrity),
-                             Number(r.t_render_ms),
-                             Number(r.t_preprocess_ms),
-                             Number(r.t_feature_ms),
-                             Number(r.t_match_ms),
-                             Number(r.t_pose_ms),
-                             std::to_string(r.cluster),
-                             Number(r.icp_rmse_mm),
-                             PoseCell(r.est_pose),
-                             r.status,
-                             r.message})
-      cells.push_back(std::move(cell));
+  table.header.insert(table.header.end(), columns.trailing.begin(), columns.trailing.end());
+  std::set<std::string> named;
+  for (const TrialRow& row : rows)
+    for (const auto& extra : row.extras) named.insert(extra.first);
+  const std::vector<std::string> extras(named.begin(), named.end());
+  table.header.insert(table.header.end(), extras.begin(), extras.end());
+  for (const TrialRow& row : rows) {
+    std::vector<std::string> cells;
+    CsvCells writer(extras, &cells);
+    TrialRow::VisitColumns(row, writer);
     table.AddRow(std::move(cells));
   }
   return ToCsv(table);
@@ -165,110 +241,30 @@ std::string TrialsCsv(const std::vector<TrialRow>& rows, const std::vector<Sweep
 
 std::vector<TrialRow> ReadTrialsCsv(const std::string& path, const std::vector<SweepAxis>& sweep) {
   const std::vector<std::vector<std::string>> cells = ParseCsv(ReadFile(path), path);
-  std::vector<std::string> expected = kLeadingColumns;
+  const ColumnNames& columns = Columns();
+  std::vector<std::string> expected = columns.leading;
   for (const SweepAxis& axis : sweep) expected.push_back(axis.key);
-  expected.insert(expected.end(), kTrailingColumns.begin(), kTrailingColumns.end());
-  if (cells.empty() || cells[0] != expected)
+  expected.insert(expected.end(), columns.trailing.begin(), columns.trailing.end());
+  if (cells.empty() || cells[0].size() < expected.size() ||
+      !std::equal(expected.begin(), expected.end(), cells[0].begin()))
     throw InputError(
-        fmt::format("{}: line 1: expected the header {}, found {}", path, fmt::join(expected, ","),
+        fmt::format("{}: line 1: expected the header {} (then any named columns), found {}", path,
+                    fmt::join(expected, ","),
                     cells.empty() ? "an empty file" : fmt::format("{}", fmt::join(cells[0], ","))));
+  const std::vector<std::string>& header = cells[0];
+  const std::set<std::string> distinct(header.begin(), header.end());
+  if (distinct.size() != header.size() || distinct.count(""))
+    throw InputError(fmt::format("{}: line 1: expected distinct, non-empty column names, found {}",
+                                 path, fmt::join(header, ",")));
   std::vector<TrialRow> rows;
   for (size_t line = 1; line < cells.size(); ++line) {
-    const std::vector<std::string>& c = cells[line];
-    if (c.size() != expected.size())
+    if (cells[line].size() != header.size())
       throw InputError(fmt::format("{}: line {}: expected {} cells, found {}", path, line + 1,
-                                   expected.size(), c.size()));
-    size_t i = 0;
-    auto fail = [&](const char* what) {
-      return InputError(fmt::format("{}: line {}: {}: expected {}, found \"{}\"", path, line + 1,
-                                    expected[i], what, c[i]));
-    };
-    auto integer = [&]() -> int64_t {
-      char* end = nullptr;
-      const long long value = std::strtoll(c[i].c_str(), &end, 10);
-      if (c[i].empty() || *end != '\0') throw fail("an integer");
-      ++i;
-      return value;
-    };
-    auto number = [&]() -> double {
-      if (c[i].empty()) {
-        ++i;
-        return TrialRow::kNaN;
-      }
-      char* end = nullptr;
-      const double value = std::strtod(c[i].c_str(), &end);
-      if (*end != '\0') throw fail("a number");
-      ++i;
-      return value;
-    };
-    auto boolean = [&]() -> bool {
-      if (c[i] != "0" && c[i] != "1") throw fail("0 or 1");
-      return c[i++] == "1";
-    };
-    auto text = [&]() { return c[i++]; };
-    // Space-separated, exactly `count` of them, or an empty cell.
-    auto numbers = [&](size_t count) {
-      std::vector<double> values;
-      const char* at = c[i].c_str();
-      while (*at != '\0') {
-        char* end = nullptr;
-        values.push_back(std::strtod(at, &end));
-        if (end == at) throw fail("space-separated numbers");
-        at = end;
-        while (*at == ' ') ++at;
-      }
-      if (!values.empty() && values.size() != count) throw fail("12 numbers or nothing");
-      ++i;
-      return values;
-    };
-    TrialRow r;
-    r.trial = integer();
-    r.descriptor = text();
-    for (const SweepAxis& axis : sweep) {
-      const auto match =
-          std::find_if(axis.values.begin(), axis.values.end(),
-                       [&](const nlohmann::json& v) { return SweepCell(v) == c[i]; });
-      if (match == axis.values.end()) throw fail("one of the sweep's values");
-      r.condition.push_back(*match);
-      ++i;
-    }
-    r.object = text();
-    r.view = static_cast<int>(integer());
-    r.view_azimuth_deg = number();
-    r.view_elevation_deg = number();
-    r.view_roll_deg = number();
-    r.view_distance_m = number();
-    r.points = static_cast<size_t>(integer());
-    r.predicted_object = text();
-    r.rank = static_cast<int>(integer());
-    r.correct = boolean();
-    r.match_distance = number();
-    r.truth_distance = number();
-    r.rot_err_deg = number();
-    r.trans_err_mm = number();
-    r.add_mm = number();
-    r.adds_mm = number();
-    r.yaw_err_deg = number();
-    r.pose_ok = boolean();
-    r.inlier_fraction = number();
-    r.render_score = number();
-    r.icp_iterations = static_cast<int>(integer());
-    r.yaw_confidence = number();
-    r.loc = static_cast<int>(integer());
-    r.winnr = static_cast<int>(integer());
-    r.winsz = number();
-    r.integrity = number();
-    r.t_render_ms = number();
-    r.t_preprocess_ms = number();
-    r.t_feature_ms = number();
-    r.t_match_ms = number();
-    r.t_pose_ms = number();
-    r.cluster = static_cast<int>(integer());
-    r.icp_rmse_mm = number();
-    r.est_pose = numbers(12);
-    r.status = text();
-    r.message = text();
-    rows.push_back(std::move(r));
+                                   header.size(), cells[line].size()));
+    TrialRow row;
+    CsvParser parser(path, line + 1, header, cells[line], sweep);
+    TrialRow::VisitColumns(row, parser);
+    rows.push_back(std::move(row));
   }
   return rows;
 }
@@ -284,7 +280,7 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
   std::vector<std::vector<const TrialRow*>> groups(conditions.size() * descriptor_count);
   for (const TrialRow& row : rows) {
     // A scene without ground truth has nothing to score; a detection is not a trial.
-    if (row.detection || row.status == "unscored") continue;
+    if (row.detection || row.status == TrialStatus::kUnscored) continue;
     const auto c = condition_index.find(row.condition);
     const auto d = descriptor_index.find(row.descriptor);
     EVALRUN_CHECK(c != condition_index.end() && d != descriptor_index.end(),
@@ -318,9 +314,9 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
     std::vector<double> render_scores, truth_distances;
     for (const TrialRow* row : groups[g]) {
       scores.push_back(row->Score());
-      if (row->status != "failed" && !row->predicted_object.empty()) {
+      if (row->status != TrialStatus::kFailed && !row->predicted_object.empty()) {
         const bool is_right = row->predicted_object == row->object;
-        const bool withdrawn = row->status == "rejected";
+        const bool withdrawn = row->status == TrialStatus::kRejected;
         (is_right ? right : wrong) += 1;
         (is_right ? right_rejected : wrong_rejected) += withdrawn ? 1 : 0;
       }
@@ -335,19 +331,19 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
           integrity.push_back(row->integrity);
         }
       }
-      if (row->correct && row->status != "failed" && row->status != "rejected" &&
-          !std::isnan(row->yaw_err_deg)) {
+      if (row->correct && row->status != TrialStatus::kFailed &&
+          row->status != TrialStatus::kRejected && !std::isnan(row->yaw_err_deg)) {
         ++yaw_scored;
         yaw_within_30 += row->yaw_err_deg <= 30;
         yaw_mirrored += row->yaw_err_deg >= 150;
       }
       render.push_back(row->t_render_ms);
       preprocess.push_back(row->t_preprocess_ms);
-      rejected += row->status == "rejected";
-      refine_failed += row->status == "refine_failed";
+      rejected += row->status == TrialStatus::kRejected;
+      refine_failed += row->status == TrialStatus::kRefineFailed;
       if (!std::isnan(row->inlier_fraction)) inliers.push_back(row->inlier_fraction);
       // A failed trial's later stages did not run: their zeros would flatter the times.
-      if (row->status == "failed") continue;
+      if (row->status == TrialStatus::kFailed) continue;
       feature.push_back(row->t_feature_ms);
       match.push_back(row->t_match_ms);
       pose.push_back(row->t_pose_ms);

@@ -9,30 +9,10 @@
 #include "report/pose_overlay.h"
 #include "runner/scene_source.h"
 #include "util/error.h"
+#include "util/files.h"
 #include "util/log.h"
 
 namespace evalrun {
-namespace {
-
-// Enough points for a closed silhouette at Kinect resolution, few enough to draw fast.
-constexpr size_t kOutlinePoints = 6000;
-
-std::vector<Eigen::Vector3f> OutlinePoints(const ObjectModel& object) {
-  const std::vector<Eigen::Vector3f>& all = object.mesh.positions;
-  const size_t stride = std::max<size_t>(1, all.size() / kOutlinePoints);
-  std::vector<Eigen::Vector3f> points;
-  for (size_t i = 0; i < all.size(); i += stride) points.push_back(all[i]);
-  return points;
-}
-
-// File-name safe: a row label may hold any character.
-std::string SafeName(std::string name) {
-  for (char& c : name)
-    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') c = '_';
-  return name;
-}
-
-}  // namespace
 
 std::vector<std::string> WriteScenePictures(const std::string& folder, const Experiment& experiment,
                                             const Catalog& catalog,
@@ -72,17 +52,19 @@ std::vector<std::string> WriteScenePictures(const std::string& folder, const Exp
       if (truth && truth_object != object_index.end())
         poses.push_back({points_of(truth_object->second), *truth, {40, 220, 40}, "truth"});
       const auto predicted = object_index.find(row.predicted_object);
-      std::string label = fmt::format("{}: {}", row.descriptor, row.status);
+      std::string label = fmt::format("{}: {}", row.descriptor, StatusName(row.status));
       const std::optional<Pose> estimate = row.EstimatedPose();
       if (estimate && predicted != object_index.end()) {
-        label = fmt::format("{}: {} ({})", row.descriptor, row.predicted_object, row.status);
+        label = fmt::format("{}: {} ({})", row.descriptor, row.predicted_object,
+                            StatusName(row.status));
         poses.push_back({points_of(predicted->second), *estimate, {255, 140, 0}, label});
       } else {
         // No pose to draw: the label alone says what the row found.
         poses.push_back({{}, Pose{}, {255, 140, 0}, label});
       }
-      const std::string path = fmt::format("{}/pictures/scene{:03d}_c{}_{}.png", folder, f,
-                                           condition, SafeName(row.descriptor));
+      const std::string path =
+          PathInside(folder, fmt::format("pictures/scene{:03d}_c{}_{}.png", f, condition,
+                                         SafeFileName(row.descriptor)));
       WritePoseOverlayPng(path, scene.view.intrinsics, scene.view.rgb, poses);
       written.push_back(path);
     }

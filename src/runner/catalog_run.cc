@@ -12,6 +12,7 @@
 #include "preprocess/backproject.h"
 #include "preprocess/view_io.h"
 #include "render/renderer.h"
+#include "util/files.h"
 #include "util/log.h"
 #include "util/parallel.h"
 #include "util/random.h"
@@ -129,8 +130,8 @@ CatalogRunResult RunCatalog(const Experiment& experiment, const Catalog& catalog
       Measure(*view, cloud, &record);
       if (!settings.views_folder.empty()) {
         WriteViewFiles(*view, setup.lighting,
-                       fmt::format("{}/{}/{}_{:04d}", settings.views_folder, object.id,
-                                   job.view_set, job.view));
+                       PathInside(settings.views_folder,
+                                  fmt::format("{}/{}_{:04d}", object.id, job.view_set, job.view)));
       }
       const size_t finished = done.fetch_add(1) + 1;
       if (settings.progress) {

@@ -8,14 +8,14 @@
 #include <fmt/ranges.h>
 
 #include "config/fields.h"
+#include "geometry/angles.h"
+#include "runner/pipeline.h"
 #include "util/error.h"
 #include "util/files.h"
 #include "util/hash.h"
 
 namespace evalrun {
 namespace {
-
-constexpr double kDegToRad = M_PI / 180.0;
 
 void CheckInterval(const char* key, const std::vector<double>& range, double min, double max) {
   if (range.size() != 2)
@@ -62,15 +62,15 @@ std::vector<ViewPoint> ViewSetOptions::Generate(Rng& rng) const {
       return GridViews(grid);
     }
     case Sampler::kFibonacci:
-      return FibonacciViews(count, distance, min_elevation_deg * kDegToRad);
+      return FibonacciViews(count, distance, DegToRad(min_elevation_deg));
     case Sampler::kRandom: {
       RandomViewRanges ranges;
-      ranges.azimuth_min = azimuth_deg[0] * kDegToRad;
-      ranges.azimuth_max = azimuth_deg[1] * kDegToRad;
-      ranges.elevation_min = elevation_deg[0] * kDegToRad;
-      ranges.elevation_max = elevation_deg[1] * kDegToRad;
-      ranges.roll_min = roll_deg[0] * kDegToRad;
-      ranges.roll_max = roll_deg[1] * kDegToRad;
+      ranges.azimuth_min = DegToRad(azimuth_deg[0]);
+      ranges.azimuth_max = DegToRad(azimuth_deg[1]);
+      ranges.elevation_min = DegToRad(elevation_deg[0]);
+      ranges.elevation_max = DegToRad(elevation_deg[1]);
+      ranges.roll_min = DegToRad(roll_deg[0]);
+      ranges.roll_max = DegToRad(roll_deg[1]);
       ranges.distance_min = distance_range[0];
       ranges.distance_max = distance_range[1];
       return RandomViews(count, ranges, rng);
@@ -107,8 +107,8 @@ void SweepAxis::Check() const {
 }
 
 void ExperimentOptions::Check() const {
-  CheckNotEmpty("name", name);
-  if (name.find_first_of("/\\ ") != std::string::npos)
+  CheckFileName("name", name);  // it names the results folder and the BOP files
+  if (name.find(' ') != std::string::npos)
     throw OptionError("name",
                       "expected a name without '/', '\\' or spaces, found \"" + name + "\"");
   CheckNotEmpty("dataset", dataset);
@@ -137,17 +137,13 @@ void ExperimentOptions::Check() const {
 
 namespace {
 
-// A {"type": "scaling_series", ...} entry: the type key plus the pipeline's options.
-struct ScalingSeriesSpec {
-  std::string type;
-  ScalingSeriesPipelineOptions options;
-  template <class V>
-  void VisitFields(V& v) {
-    v("type", type, "pipeline type");
-    options.VisitFields(v);
-  }
-  void Check() const { options.Check(); }
-};
+// The descriptors[] types of pipelines without a descriptor.
+std::vector<std::string> EntryPipelines() {
+  std::vector<std::string> types;
+  for (const PipelineRegistration& registration : Pipelines())
+    if (!registration.entry_type.empty()) types.push_back(registration.entry_type);
+  return types;
+}
 
 // Reads the options of a loaded (and possibly overridden) document into `experiment`.
 void ReadExperiment(Experiment* experiment) {
@@ -162,10 +158,16 @@ void ReadExperiment(Experiment* experiment) {
     nlohmann::json spec = entries[i];
     DescriptorEntry entry;
     if (spec.is_object() && spec.contains("label")) {
-      if (!spec["label"].is_string() || spec["label"].get<std::string>().empty())
+      if (!spec["label"].is_string())
         throw InputError(experiment->document.OriginOf(key + ".label") + ": " + key +
-                         ".label: expected a non-empty string, found " + spec["label"].dump());
+                         ".label: expected a string, found " + spec["label"].dump());
       entry.label = spec["label"].get<std::string>();
+      try {
+        CheckFileName("label", entry.label);  // it names the row's BOP results file
+      } catch (const OptionError& e) {
+        throw InputError(experiment->document.OriginOf(key + ".label") + ": " + key +
+                         ".label: " + e.what());
+      }
       spec.erase("label");
     }
     // Read over a copy of the global matcher: the reader keeps what the block does not name,
@@ -193,22 +195,25 @@ void ReadExperiment(Experiment* experiment) {
             experiment->document.OriginOf(key + ".pose.scaling_series.field_cell_mm"), key,
             shared.scaling_series.field_cell_mm, entry.pose.scaling_series.field_cell_mm));
     }
-    if (spec.is_object() && spec.value("type", nlohmann::json()) == kScalingSeriesType) {
-      ScalingSeriesSpec parsed;
-      ReadOptions(experiment->document, spec, key, &parsed);
-      entry.scaling_series = std::make_shared<const ScalingSeriesPipelineOptions>(parsed.options);
-      if (entry.label.empty()) entry.label = kScalingSeriesType;
-      entry.options = WriteOptions(parsed);
+    const std::string type = spec.is_object() && spec.contains("type") && spec["type"].is_string()
+                                 ? spec["type"].get<std::string>()
+                                 : std::string();
+    if (const PipelineRegistration* pipeline = FindPipelineByEntryType(type)) {
+      entry.pipeline = pipeline->name;
+      entry.options = pipeline->read_options(experiment->document, spec, key);
+      if (entry.label.empty()) entry.label = type;
     } else {
-      // The registry knows descriptors only; an unknown type hears of the pipeline too.
+      // The descriptor registry knows descriptors only; an unknown type hears of the pipelines
+      // without a descriptor too.
       const std::vector<std::string> names = DescriptorNames();
-      if (spec.is_object() && spec.contains("type") && spec["type"].is_string() &&
-          std::find(names.begin(), names.end(), spec["type"].get<std::string>()) == names.end())
+      if (!type.empty() && std::find(names.begin(), names.end(), type) == names.end())
         throw InputError(
-            fmt::format("{}: {}.type: expected one of {}, or the pipeline {}, found {}",
+            fmt::format("{}: {}.type: expected one of {}, or the pipeline{} {}, found {}",
                         experiment->document.OriginOf(key + ".type"), key, fmt::join(names, ", "),
-                        kScalingSeriesType, spec["type"].dump()));
+                        EntryPipelines().size() > 1 ? "s" : "", fmt::join(EntryPipelines(), ", "),
+                        spec["type"].dump()));
       entry.descriptor = CreateDescriptor(spec, key, experiment->document);
+      entry.pipeline = SelectPipeline(*entry.descriptor);
       if (entry.label.empty()) entry.label = std::string(entry.descriptor->name());
       entry.options = entry.descriptor->options();
     }
@@ -218,19 +223,18 @@ void ReadExperiment(Experiment* experiment) {
                        "\" twice (give one a \"label\")");
     experiment->descriptors.push_back(std::move(entry));
   }
-  // The scaling_series pipeline learns colour models from training images and segments test
-  // images: whole-object observations have neither.
+  // Pipelines that learn from training images and read test images (the scaling_series
+  // pipeline's colour models and segmentation): whole-object observations have neither.
   for (const DescriptorEntry& entry : experiment->descriptors) {
-    if (entry.scaling_series == nullptr) continue;
+    if (!FindPipeline(entry.pipeline)->needs_images) continue;
     for (const char* set : {"train", "test"}) {
       const ViewSetOptions& views =
           std::string(set) == "train" ? experiment->options.train : experiment->options.test;
       if (views.sampler == ViewSetOptions::Sampler::kSurface)
         throw InputError(fmt::format(
             "{}: {}.sampler: expected rendered views (grid, fibonacci or random) for the "
-            "scaling_series pipeline (its colour models and segmentation need images), found "
-            "\"surface\"",
-            experiment->document.OriginOf(std::string(set) + ".sampler"), set));
+            "{} pipeline (it learns from and reads images), found \"surface\"",
+            experiment->document.OriginOf(std::string(set) + ".sampler"), set, entry.pipeline));
     }
   }
   // The dataset path is relative to the file that named it (a base config or the CLI's cwd).
@@ -269,6 +273,30 @@ Experiment LoadExperiment(const std::string& config_path,
   // Every condition must be valid before any work: materialise each once.
   for (const auto& values : SweepConditions(experiment.options.sweep))
     ApplyCondition(experiment, values);
+  return experiment;
+}
+
+Experiment ExperimentFromManifest(const nlohmann::json& manifest, const std::string& source) {
+  for (const char* key : {"config", "config_path", "dataset_path", "config_hash"})
+    if (!manifest.contains(key))
+      throw InputError(fmt::format(
+          "{}: {}: expected the key of a finished run's manifest, found none", source, key));
+  Experiment experiment;
+  try {
+    experiment.config_path = manifest.at("config_path").get<std::string>();
+    experiment.document.root = manifest.at("config");
+    experiment.document.path = experiment.config_path;
+    ReadExperiment(&experiment);
+    experiment.dataset_path = manifest.at("dataset_path").get<std::string>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(
+        fmt::format("{}: expected a manifest.json written by evalrun ({})", source, e.what()));
+  }
+  if (experiment.hash != manifest.at("config_hash"))
+    throw InputError(fmt::format(
+        "{}: config_hash: expected {} (this evalrun's reading of the recorded config), found {}: "
+        "the run was made by another version of evalrun",
+        source, experiment.hash, manifest.at("config_hash").dump()));
   return experiment;
 }
 
@@ -314,6 +342,28 @@ Experiment ApplyCondition(const Experiment& experiment, const std::vector<nlohma
                      ConditionLabel(sweep, values) + ")");
   }
   return condition;
+}
+
+std::vector<std::string> WallClockCaps(const Experiment& experiment) {
+  std::vector<std::string> caps;
+  const std::vector<DescriptorEntry>& entries = experiment.descriptors;
+  for (size_t d = 0; d < entries.size(); ++d) {
+    if (entries[d].pose.refine.max_time_ms > 0)
+      caps.push_back(fmt::format("descriptors[{}].pose.refine.max_time_ms = {} ({})", d,
+                                 entries[d].pose.refine.max_time_ms, entries[d].label));
+  }
+  const std::vector<SweepAxis>& sweep = experiment.options.sweep;
+  for (size_t i = 0; i < sweep.size(); ++i) {
+    std::vector<std::string> keys = {sweep[i].key};
+    keys.insert(keys.end(), sweep[i].also.begin(), sweep[i].also.end());
+    for (const std::string& key : keys) {
+      const bool timed = key.size() >= 11 && key.compare(key.size() - 11, 11, "max_time_ms") == 0;
+      const bool set = std::any_of(sweep[i].values.begin(), sweep[i].values.end(),
+                                   [](const nlohmann::json& v) { return v != 0; });
+      if (timed && set) caps.push_back(fmt::format("sweep[{}]: {}", i, key));
+    }
+  }
+  return caps;
 }
 
 std::string ConditionLabel(const std::vector<SweepAxis>& sweep,

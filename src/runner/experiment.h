@@ -17,7 +17,6 @@
 #include "render/camera.h"
 #include "render/renderer.h"
 #include "runner/image_trials.h"
-#include "runner/scaling_series_pipeline.h"
 #include "runner/scene_composer.h"
 #include "runner/scene_source.h"
 
@@ -197,15 +196,15 @@ struct ExperimentOptions {
   static ViewSetOptions DefaultTestViews();
 };
 
-// A descriptor of the experiment, created from its config entry.
+// A row of the experiment (a pipeline), created from its descriptors[] entry.
 // An entry's optional "matcher" block is merged over the experiment's: its keys replace the
 // global ones (nested blocks key by key), so one config can compare classifiers per row.
-// An entry {"type": "scaling_series", ...} is a pipeline without a descriptor: it sets
-// `scaling_series` and leaves `descriptor` null (no training database, no matcher).
+// An entry whose type names a pipeline without a descriptor ({"type": "scaling_series", ...})
+// leaves `descriptor` null (no training database, no matcher).
 struct DescriptorEntry {
-  std::string label;  // table row name: the entry's "label", else its type
+  std::string label;     // table row name: the entry's "label", else its type
+  std::string pipeline;  // the registered pipeline that runs the row (runner/pipeline.h)
   std::shared_ptr<const Descriptor> descriptor;
-  std::shared_ptr<const ScalingSeriesPipelineOptions> scaling_series;
   nlohmann::json options;  // resolved, for the training-cache key (without label and matcher)
   MatcherOptions matcher;  // the experiment's matcher with the entry's override applied
   // The experiment's pose with the entry's "pose" override applied (one row with the paper's
@@ -229,10 +228,20 @@ struct Experiment {
 Experiment LoadExperiment(const std::string& config_path,
                           const std::vector<std::string>& overrides);
 
+// The experiment a finished run's manifest.json records (`source` names it in errors): its
+// resolved config read again, the dataset where the run found it. Throws InputError when the
+// manifest lacks them or its config no longer gives the run's hash (another evalrun version).
+Experiment ExperimentFromManifest(const nlohmann::json& manifest, const std::string& source);
+
 // The experiment of one condition: `experiment` with each sweep axis set to its value
 // (`values[i]` for sweep axis i). Throws InputError naming the sweep key when a value does not
 // fit the option it sets.
 Experiment ApplyCondition(const Experiment& experiment, const std::vector<nlohmann::json>& values);
+
+// The wall-clock caps the config sets ("descriptors[1].pose.refine.max_time_ms = 200", a swept
+// one as "sweep[0]: ..."), none by default. With one, results depend on the machine's speed and
+// load: manifest.json lists them and the run warns.
+std::vector<std::string> WallClockCaps(const Experiment& experiment);
 
 // "key=value, key=value" ("all" without a sweep), for messages.
 std::string ConditionLabel(const std::vector<SweepAxis>& sweep,

@@ -6,8 +6,8 @@
 #include <Eigen/Geometry>
 
 #include "config/check.h"
-#include "descriptors/cch.h"
-#include "descriptors/xy_histogram.h"
+#include "descriptors/cch_search.h"
+#include "descriptors/image_search.h"
 #include "util/timer.h"
 
 namespace evalrun {
@@ -34,11 +34,9 @@ std::optional<LocalisationOutcome> LocaliseObject(const Descriptor& descriptor,
                                                   const std::string& object_id,
                                                   const RenderedView& view,
                                                   const LocalisationOptions& options) {
-  const CchModel* cch = CchModelOf(descriptor);
-  const XyHistogramModel* xy = XyHistogramModelOf(descriptor);
-  if (cch == nullptr && xy == nullptr) return std::nullopt;
-  const std::optional<size_t> palette =
-      cch != nullptr ? cch->ObjectIndex(object_id) : xy->palettes().ObjectIndex(object_id);
+  const ImageSearch* search = descriptor.image_search();
+  if (search == nullptr) return std::nullopt;
+  const std::optional<size_t> palette = search->ObjectIndex(object_id);
   if (!palette) throw DescriptorError("no palette was fitted for " + object_id);
   const std::vector<size_t> entries = EntriesOf(database, object);
   if (entries.empty())
@@ -53,9 +51,7 @@ std::optional<LocalisationOutcome> LocaliseObject(const Descriptor& descriptor,
   }
   Timer timer;
   const RgbImageView image = ImageOf(view);
-  const CchSearchResult result =
-      cch != nullptr ? SearchCch(*cch, *palette, image, references, options.search)
-                     : SearchXyHistogram(*xy, *palette, image, references, options.search);
+  const CchSearchResult result = search->Search(*palette, image, references, options.search);
   LocalisationOutcome outcome;
   outcome.score = ScoreLocalisation(result.candidates, view.mask, view.width(), view.height(),
                                     options.min_integrity);
@@ -70,32 +66,21 @@ std::optional<LocalisationOutcome> LocaliseObject(const Descriptor& descriptor,
 
 std::vector<float> WindowSignatureFor(const Descriptor& descriptor, const RenderedView& view,
                                       const PixelRect& window, const std::string& object_id) {
-  const CchModel* cch = CchModelOf(descriptor);
-  const XyHistogramModel* xy = XyHistogramModelOf(descriptor);
-  if (cch == nullptr && xy == nullptr)
-    throw DescriptorError("only cch and xy_histogram describe image windows");
-  const CchModel& palettes = cch != nullptr ? *cch : xy->palettes();
-  const std::optional<size_t> object = palettes.ObjectIndex(object_id);
+  const ImageSearch* search = descriptor.image_search();
+  if (search == nullptr)
+    throw DescriptorError("only image-search descriptors (cch, xy_histogram) describe windows");
+  const std::optional<size_t> object = search->ObjectIndex(object_id);
   if (!object) throw DescriptorError("no palette was fitted for " + object_id);
-  const RgbImageView image = ImageOf(view);
-  const std::vector<float> block = cch != nullptr ? cch->WindowQueryBlock(image, window, *object)
-                                                  : xy->WindowQueryBlock(image, window, *object);
-  const size_t size = cch != nullptr ? cch->block_size() : xy->block_size();
-  const size_t objects = cch != nullptr ? cch->objects() : xy->objects();
-  std::vector<float> signature(size * objects, 0.f);
-  std::copy(block.begin(), block.end(),
-            signature.begin() + static_cast<std::ptrdiff_t>(*object * size));
-  return signature;
+  return search->WindowSignature(ImageOf(view), window, *object);
 }
 
 std::optional<std::vector<float>> DepthWindowSignatureFor(const Descriptor& descriptor,
                                                           const RenderedView& view,
                                                           const PixelRect& window,
                                                           const PixelRect& peak, double band_m) {
-  const CchModel* cch = CchModelOf(descriptor);
-  const XyHistogramModel* xy = XyHistogramModelOf(descriptor);
-  if (cch == nullptr && xy == nullptr)
-    throw DescriptorError("only cch and xy_histogram describe image windows");
+  const ImageSearch* search = descriptor.image_search();
+  if (search == nullptr)
+    throw DescriptorError("only image-search descriptors (cch, xy_histogram) describe windows");
   const int width = view.width(), height = view.height();
   const auto clip = [&](const PixelRect& r) {
     return PixelRect{std::max(r.x_begin, 0), std::min(r.x_end, width), std::max(r.y_begin, 0),
@@ -137,7 +122,7 @@ std::optional<std::vector<float>> DepthWindowSignatureFor(const Descriptor& desc
       }
     }
   if (kept < 2) return std::nullopt;
-  return cch != nullptr ? cch->MaskQuerySignature(cut) : xy->MaskQuerySignature(cut);
+  return search->MaskQuerySignature(cut);
 }
 
 double CameraYaw(const Pose& cam_from_model) {

@@ -7,9 +7,108 @@
 #include <Eigen/SVD>
 
 namespace evalrun {
+namespace {
+
+constexpr std::pair<TrialStatus, std::string_view> kStatusNames[] = {
+    {TrialStatus::kOk, "ok"},
+    {TrialStatus::kFailed, "failed"},
+    {TrialStatus::kRejected, "rejected"},
+    {TrialStatus::kRefineFailed, "refine_failed"},
+    {TrialStatus::kNotFound, "not_found"},
+    {TrialStatus::kUnscored, "unscored"},
+};
+
+// JSON has no NaN or infinity: NaN is null, infinities are the strings "inf" and "-inf" (the
+// yaw vote's confidence is infinite when the vote has one mode).
+nlohmann::json Number(double value) {
+  if (std::isnan(value)) return nullptr;
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  return value;
+}
+
+double NumberFrom(const nlohmann::json& j) {
+  if (j.is_null()) return TrialRow::kNaN;
+  if (j.is_string()) {
+    const std::string text = j.get<std::string>();
+    if (text == "inf") return std::numeric_limits<double>::infinity();
+    if (text == "-inf") return -std::numeric_limits<double>::infinity();
+    throw nlohmann::json::type_error::create(302, "expected a number, found \"" + text + "\"", &j);
+  }
+  return j.get<double>();
+}
+
+// TrialRow::VisitColumns into a JSON object.
+class JsonWriter {
+ public:
+  explicit JsonWriter(nlohmann::json* out) : out_(*out) {}
+  void operator()(const char* name, double value) { out_[name] = Number(value); }
+  void operator()(const char* name, TrialStatus value) {
+    out_[name] = std::string(StatusName(value));
+  }
+  template <class T>
+  void operator()(const char* name, const T& value) {
+    out_[name] = value;
+  }
+  void JsonOnly(const char* name, bool value) { out_[name] = value; }
+  void Condition(const std::vector<nlohmann::json>& values) { out_["condition"] = values; }
+  void Extras(const std::map<std::string, double>& extras) {
+    nlohmann::json named = nlohmann::json::object();
+    for (const auto& [name, value] : extras) named[name] = Number(value);
+    out_["extras"] = std::move(named);
+  }
+
+ private:
+  nlohmann::json& out_;
+};
+
+// TrialRow::VisitColumns from a JSON object (throws nlohmann::json::exception).
+class JsonReader {
+ public:
+  explicit JsonReader(const nlohmann::json& in) : in_(in) {}
+  void operator()(const char* name, double& value) { value = NumberFrom(in_.at(name)); }
+  void operator()(const char* name, TrialStatus& value) {
+    const std::string text = in_.at(name).get<std::string>();
+    const std::optional<TrialStatus> status = ParseStatus(text);
+    if (!status)
+      throw nlohmann::json::type_error::create(302, "expected a status, found \"" + text + "\"",
+                                               &in_);
+    value = *status;
+  }
+  template <class T>
+  void operator()(const char* name, T& value) {
+    value = in_.at(name).get<T>();
+  }
+  void JsonOnly(const char* name, bool& value) { value = in_.at(name).get<bool>(); }
+  void Condition(std::vector<nlohmann::json>& values) {
+    values = in_.at("condition").get<std::vector<nlohmann::json>>();
+  }
+  void Extras(std::map<std::string, double>& extras) {
+    extras.clear();
+    const auto found = in_.find("extras");
+    if (found == in_.end()) return;
+    for (auto it = found->begin(); it != found->end(); ++it) extras[it.key()] = NumberFrom(*it);
+  }
+
+ private:
+  const nlohmann::json& in_;
+};
+
+}  // namespace
+
+std::string_view StatusName(TrialStatus status) {
+  for (const auto& [value, name] : kStatusNames)
+    if (value == status) return name;
+  return "?";
+}
+
+std::optional<TrialStatus> ParseStatus(std::string_view name) {
+  for (const auto& [value, known] : kStatusNames)
+    if (known == name) return value;
+  return std::nullopt;
+}
 
 TrialScore TrialRow::Score() const {
-  if (status == "failed" || status == "rejected") return FailedTrial();
+  if (status == TrialStatus::kFailed || status == TrialStatus::kRejected) return FailedTrial();
   TrialScore score;
   score.rank = rank;
   score.correct = correct;
@@ -42,114 +141,17 @@ std::optional<Pose> TrialRow::EstimatedPose() const {
               Eigen::Vector3d(est_pose[9], est_pose[10], est_pose[11]));
 }
 
-namespace {
-
-// JSON has no NaN or infinity: NaN is null, infinities are the strings "inf" and "-inf" (the
-// yaw vote's confidence is infinite when the vote has one mode).
-nlohmann::json Number(double value) {
-  if (std::isnan(value)) return nullptr;
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  return value;
-}
-
-double NumberFrom(const nlohmann::json& j) {
-  if (j.is_null()) return TrialRow::kNaN;
-  if (j.is_string()) {
-    const std::string text = j.get<std::string>();
-    if (text == "inf") return std::numeric_limits<double>::infinity();
-    if (text == "-inf") return -std::numeric_limits<double>::infinity();
-    throw nlohmann::json::type_error::create(302, "expected a number, found \"" + text + "\"", &j);
-  }
-  return j.get<double>();
-}
-
-}  // namespace
-
 nlohmann::json TrialRow::ToJson() const {
-  return nlohmann::json{{"trial", trial},
-                        {"descriptor", descriptor},
-                        {"condition", condition},
-                        {"object", object},
-                        {"view", view},
-                        {"view_azimuth_deg", view_azimuth_deg},
-                        {"view_elevation_deg", view_elevation_deg},
-                        {"view_roll_deg", view_roll_deg},
-                        {"view_distance_m", view_distance_m},
-                        {"points", points},
-                        {"predicted_object", predicted_object},
-                        {"rank", rank},
-                        {"correct", correct},
-                        {"match_distance", Number(match_distance)},
-                        {"truth_distance", Number(truth_distance)},
-                        {"rot_err_deg", Number(rot_err_deg)},
-                        {"trans_err_mm", Number(trans_err_mm)},
-                        {"add_mm", Number(add_mm)},
-                        {"adds_mm", Number(adds_mm)},
-                        {"yaw_err_deg", Number(yaw_err_deg)},
-                        {"pose_ok", pose_ok},
-                        {"inlier_fraction", Number(inlier_fraction)},
-                        {"render_score", Number(render_score)},
-                        {"icp_iterations", icp_iterations},
-                        {"yaw_confidence", Number(yaw_confidence)},
-                        {"loc", loc},
-                        {"winnr", winnr},
-                        {"winsz", Number(winsz)},
-                        {"int", Number(integrity)},
-                        {"t_render_ms", t_render_ms},
-                        {"t_preprocess_ms", t_preprocess_ms},
-                        {"t_feature_ms", t_feature_ms},
-                        {"t_match_ms", t_match_ms},
-                        {"t_pose_ms", t_pose_ms},
-                        {"cluster", cluster},
-                        {"icp_rmse_mm", Number(icp_rmse_mm)},
-                        {"est_pose", est_pose},
-                        {"detection", detection},
-                        {"status", status},
-                        {"message", message}};
+  nlohmann::json j = nlohmann::json::object();
+  JsonWriter writer(&j);
+  VisitColumns(*this, writer);
+  return j;
 }
 
 TrialRow TrialRow::FromJson(const nlohmann::json& j) {
   TrialRow row;
-  row.trial = j.at("trial").get<int64_t>();
-  row.descriptor = j.at("descriptor").get<std::string>();
-  row.condition = j.at("condition").get<std::vector<nlohmann::json>>();
-  row.object = j.at("object").get<std::string>();
-  row.view = j.at("view").get<int>();
-  row.view_azimuth_deg = j.at("view_azimuth_deg").get<double>();
-  row.view_elevation_deg = j.at("view_elevation_deg").get<double>();
-  row.view_roll_deg = j.at("view_roll_deg").get<double>();
-  row.view_distance_m = j.at("view_distance_m").get<double>();
-  row.points = j.at("points").get<size_t>();
-  row.predicted_object = j.at("predicted_object").get<std::string>();
-  row.rank = j.at("rank").get<int>();
-  row.correct = j.at("correct").get<bool>();
-  row.match_distance = NumberFrom(j.at("match_distance"));
-  row.truth_distance = NumberFrom(j.at("truth_distance"));
-  row.rot_err_deg = NumberFrom(j.at("rot_err_deg"));
-  row.trans_err_mm = NumberFrom(j.at("trans_err_mm"));
-  row.add_mm = NumberFrom(j.at("add_mm"));
-  row.adds_mm = NumberFrom(j.at("adds_mm"));
-  row.yaw_err_deg = NumberFrom(j.at("yaw_err_deg"));
-  row.pose_ok = j.at("pose_ok").get<bool>();
-  row.inlier_fraction = NumberFrom(j.at("inlier_fraction"));
-  row.render_score = NumberFrom(j.at("render_score"));
-  row.icp_iterations = j.at("icp_iterations").get<int>();
-  row.yaw_confidence = NumberFrom(j.at("yaw_confidence"));
-  row.loc = j.at("loc").get<int>();
-  row.winnr = j.at("winnr").get<int>();
-  row.winsz = NumberFrom(j.at("winsz"));
-  row.integrity = NumberFrom(j.at("int"));
-  row.t_render_ms = j.at("t_render_ms").get<double>();
-  row.t_preprocess_ms = j.at("t_preprocess_ms").get<double>();
-  row.t_feature_ms = j.at("t_feature_ms").get<double>();
-  row.t_match_ms = j.at("t_match_ms").get<double>();
-  row.t_pose_ms = j.at("t_pose_ms").get<double>();
-  row.cluster = j.at("cluster").get<int>();
-  row.icp_rmse_mm = NumberFrom(j.at("icp_rmse_mm"));
-  row.est_pose = j.at("est_pose").get<std::vector<double>>();
-  row.detection = j.at("detection").get<bool>();
-  row.status = j.at("status").get<std::string>();
-  row.message = j.at("message").get<std::string>();
+  JsonReader reader(j);
+  VisitColumns(row, reader);
   return row;
 }
 

@@ -2,8 +2,11 @@
 
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <optional>
+#include <ostream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -12,7 +15,24 @@
 
 namespace evalrun {
 
-// One trial: one descriptor on one test view of one object under one condition. The row of
+// What became of a trial. Only kOk and kRefineFailed rows are scored.
+enum class TrialStatus {
+  kOk,
+  kFailed,        // no prediction: an empty view, a descriptor error
+  kRejected,      // verification withdrew the prediction
+  kRefineFailed,  // ICP failed; the initial pose is scored
+  kNotFound,      // a scene: no cluster recognised as the scene's object
+  kUnscored,      // a scene without ground truth: its best verified detection, not in the rates
+};
+
+// trials.csv's names: "ok", "failed", "rejected", "refine_failed", "not_found", "unscored".
+std::string_view StatusName(TrialStatus status);
+std::optional<TrialStatus> ParseStatus(std::string_view name);
+inline std::ostream& operator<<(std::ostream& out, TrialStatus status) {
+  return out << StatusName(status);
+}
+
+// One trial: one pipeline on one test view of one object under one condition. The row of
 // trials.csv (DESIGN.md "Output of a run"); units are the reports' (degrees, millimetres).
 struct TrialRow {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -69,12 +89,63 @@ struct TrialRow {
   // A scene's per-cluster answer (detections.csv), not a trial: the scene's trial row is the
   // cluster each pipeline takes for the scene's object.
   bool detection = false;
-  // "ok"; "failed" (no prediction: empty view, descriptor error); "rejected" (verification
-  // withdrew the prediction); "refine_failed" (ICP failed; the initial pose is scored);
-  // scenes: "not_found" (no cluster recognised as the scene's object), "unscored" (a scene
-  // without ground truth: its best verified detection, left out of the rates).
-  std::string status = "ok";
+  TrialStatus status = TrialStatus::kOk;
   std::string message;
+  // Named values beyond the fixed columns, one trials.csv column each (after message, sorted
+  // by name; empty where a row has none): what the perturbations achieved
+  // ("achieved.occlusion.fraction", PerturbationRecord's keys under "achieved.": not
+  // "perturb.", which names the swept options, e.g. depth_noise's sigma_mm set and achieved).
+  std::map<std::string, double> extras;
+
+  // Every column of `row` (a TrialRow, const or not) in trials.csv order, as v(name, field)
+  // (v.Condition(condition) for the sweep's columns, v.Extras(extras) for the named ones);
+  // `detection` is v.JsonOnly: trials.csv and detections.csv are split by it. The CSV writer,
+  // the parser that merge and report use and the journal's JSON all go through this one list:
+  // a new column is one line here.
+  template <class Row, class V>
+  static void VisitColumns(Row& row, V& v) {
+    v("trial", row.trial);
+    v("descriptor", row.descriptor);
+    v.Condition(row.condition);
+    v("object", row.object);
+    v("view", row.view);
+    v("view_azimuth_deg", row.view_azimuth_deg);
+    v("view_elevation_deg", row.view_elevation_deg);
+    v("view_roll_deg", row.view_roll_deg);
+    v("view_distance_m", row.view_distance_m);
+    v("points", row.points);
+    v("predicted_object", row.predicted_object);
+    v("rank", row.rank);
+    v("correct", row.correct);
+    v("match_distance", row.match_distance);
+    v("truth_distance", row.truth_distance);
+    v("rot_err_deg", row.rot_err_deg);
+    v("trans_err_mm", row.trans_err_mm);
+    v("add_mm", row.add_mm);
+    v("adds_mm", row.adds_mm);
+    v("yaw_err_deg", row.yaw_err_deg);
+    v("pose_ok", row.pose_ok);
+    v("inlier_fraction", row.inlier_fraction);
+    v("render_score", row.render_score);
+    v("icp_iterations", row.icp_iterations);
+    v("yaw_confidence", row.yaw_confidence);
+    v("loc", row.loc);
+    v("winnr", row.winnr);
+    v("winsz", row.winsz);
+    v("int", row.integrity);
+    v("t_render_ms", row.t_render_ms);
+    v("t_preprocess_ms", row.t_preprocess_ms);
+    v("t_feature_ms", row.t_feature_ms);
+    v("t_match_ms", row.t_match_ms);
+    v("t_pose_ms", row.t_pose_ms);
+    v("cluster", row.cluster);
+    v("icp_rmse_mm", row.icp_rmse_mm);
+    v("est_pose", row.est_pose);
+    v.JsonOnly("detection", row.detection);
+    v("status", row.status);
+    v("message", row.message);
+    v.Extras(row.extras);
+  }
 
   // What the aggregation counts (AggregateTrials).
   TrialScore Score() const;

@@ -8,7 +8,10 @@
 #include <fmt/format.h>
 
 #include "config/check.h"
+#include "pose/multi_start.h"
 #include "runner/experiment.h"
+#include "runner/pipeline.h"
+#include "runner/training_store.h"
 #include "util/error.h"
 #include "util/log.h"
 #include "util/parallel.h"
@@ -179,12 +182,12 @@ struct ClassResult {
 
 }  // namespace
 
-PipelineOutcome RunScalingSeriesPipeline(
+ScalingSeriesOutcome RunScalingSeriesPipeline(
     const ScalingSeriesPipelineOptions& options, const ScalingSeriesOptions& search,
     const ScalingSeriesModels& models, const std::vector<PoseModel>& pose_models,
     const std::vector<std::unique_ptr<const DistanceField>>& fields, const RenderedView& view,
     size_t true_object, uint64_t seed) {
-  PipelineOutcome outcome;
+  ScalingSeriesOutcome outcome;
   std::vector<size_t> classes;
   if (options.known_object)
     classes.push_back(true_object);
@@ -213,18 +216,10 @@ PipelineOutcome RunScalingSeriesPipeline(
       // The fit is measured even with validation off: it ranks modes, candidates and classes.
       VerifyOptions fit_options = options.validation;
       fit_options.enabled = true;
-      RefineResult refined;
-      Verification verification;
-      for (size_t m = 0; m < series.modes.size(); ++m) {
-        RefineResult attempt =
-            RefinePose(candidate.points, pose_models[object], series.modes[m], options.refine);
-        const Verification fit =
-            VerifyPose(candidate.points, pose_models[object], attempt.cam_from_model, fit_options);
-        if (m == 0 || fit.inlier_fraction > verification.inlier_fraction) {
-          refined = std::move(attempt);
-          verification = fit;
-        }
-      }
+      const BestRefinement fitted = RefineBestOf(candidate.points, pose_models[object],
+                                                 series.modes, options.refine, fit_options);
+      const RefineResult& refined = fitted.refined;
+      const Verification& verification = fitted.verification;
       const DepthSupport support =
           DepthConsistency(view.depth, view.intrinsics, pose_models[object], refined.cam_from_model,
                            options.depth_tolerance_mm * 1e-3);
@@ -274,6 +269,101 @@ PipelineOutcome RunScalingSeriesPipeline(
                     outcome.inlier_fraction, options.validation.min_inlier_fraction,
                     outcome.depth_support, options.min_depth_support);
   return outcome;
+}
+
+namespace {
+
+// A descriptors[] entry {"type": "scaling_series", ...}.
+using ScalingSeriesSpec = TypedOptions<ScalingSeriesPipelineOptions>;
+
+class ScalingSeriesPipeline : public Pipeline {
+ public:
+  explicit ScalingSeriesPipeline(const PipelineContext& context) : context_(context) {
+    ScalingSeriesSpec spec;
+    ReadOptions(Document{}, context.descriptor_entry().options, "", &spec);
+    options_ = spec.options;
+  }
+
+  PipelineNeeds needs() const override {
+    PipelineNeeds needs;
+    needs.colour = true;
+    needs.whole_image = true;  // its own segmentation, by colour, on the image
+    needs.distance_fields = true;
+    return needs;
+  }
+
+  TrainInfo Train(TrainingStore* store) override {
+    // The colour models depend on the row's options and on what renders the training views.
+    const ExperimentOptions& o = context_.options();
+    const CacheKey key{
+        "colour_models",
+        {context_.descriptor_entry().options, WriteOptions(o.train), WriteOptions(o.camera),
+         WriteOptions(o.render), WriteOptions(o.lighting), o.seed}};
+    models_ = store->Shared<ScalingSeriesModels>(key, [&] {
+      return std::make_shared<const ScalingSeriesModels>(
+          TrainScalingSeriesModels(o, *context_.catalog, options_, store->settings().threads));
+    });
+    return models_->info;
+  }
+
+  TrialOutcome Run(const TrialInput& input) const override {
+    TrialOutcome outcome;
+    // Its own segmentation (by colour, on the image): the preprocessed points are not used.
+    if (input.observation->view == nullptr) {
+      outcome.Fail(
+          "the scaling_series pipeline needs rendered views (test.sampler is \"surface\")");
+      return outcome;
+    }
+    if (input.true_object == TrialInput::kNoObject) {
+      outcome.Fail(
+          "the scaling_series pipeline searches for the scene's object: give its `object`");
+      return outcome;
+    }
+    const ObjectModels& models = *context_.models;
+    const ScalingSeriesOutcome found = RunScalingSeriesPipeline(
+        options_, context_.descriptor_entry().pose.scaling_series, *models_, models.pose,
+        models.fields, *input.observation->view, input.true_object, input.seed);
+    outcome.feature_ms = found.segment_ms;
+    outcome.pose_ms = found.pose_ms;
+    outcome.icp_iterations = found.icp_iterations;
+    outcome.inlier_fraction = found.inlier_fraction;
+    for (size_t object : found.ranked) outcome.hypotheses.push_back({object, TrialRow::kNaN});
+    outcome.cam_from_model = found.cam_from_model;
+    if (!found.cam_from_model) {
+      outcome.Fail(found.message);
+    } else if (!found.accepted) {
+      outcome.status = TrialStatus::kRejected;
+      outcome.message = found.message;
+    }
+    return outcome;
+  }
+
+ private:
+  PipelineContext context_;
+  ScalingSeriesPipelineOptions options_;
+  std::shared_ptr<const ScalingSeriesModels> models_;
+};
+
+}  // namespace
+
+PipelineRegistration ScalingSeriesPipelineRegistration() {
+  PipelineRegistration registration;
+  registration.name = kScalingSeriesType;
+  registration.entry_type = kScalingSeriesType;
+  registration.read_options = [](const Document& document, const nlohmann::json& spec,
+                                 const std::string& key) {
+    ScalingSeriesSpec parsed;
+    ReadOptions(document, spec, key, &parsed);
+    return WriteOptions(parsed);
+  };
+  registration.option_docs = [](const std::string& prefix) {
+    return DocumentOptions<ScalingSeriesPipelineOptions>(prefix);
+  };
+  registration.needs_images = true;
+  registration.create = [](const PipelineContext& context) -> std::unique_ptr<Pipeline> {
+    return std::make_unique<ScalingSeriesPipeline>(context);
+  };
+  return registration;
 }
 
 }  // namespace evalrun

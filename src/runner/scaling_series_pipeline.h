@@ -99,7 +99,7 @@ std::vector<std::unique_ptr<const DistanceField>> BuildDistanceFields(
     const std::vector<PoseModel>& models, const ScalingSeriesOptions& options, int threads,
     const std::string& config_path);
 
-struct PipelineOutcome {
+struct ScalingSeriesOutcome {
   std::vector<size_t> ranked;  // catalog indices, best first (empty: nothing found)
   std::optional<Pose> cam_from_model;
   double inlier_fraction = TrialRow::kNaN;
@@ -113,10 +113,14 @@ struct PipelineOutcome {
 
 // One test view through the row. `true_object` is the test object's catalog index (used only
 // with known_object). Deterministic for a seed.
-PipelineOutcome RunScalingSeriesPipeline(
+ScalingSeriesOutcome RunScalingSeriesPipeline(
     const ScalingSeriesPipelineOptions& options, const ScalingSeriesOptions& search,
     const ScalingSeriesModels& models, const std::vector<PoseModel>& pose_models,
     const std::vector<std::unique_ptr<const DistanceField>>& fields, const RenderedView& view,
     size_t true_object, uint64_t seed);
+
+struct PipelineRegistration;  // runner/pipeline.h
+// The registry entry of the pipeline (pipeline_registry.cc).
+PipelineRegistration ScalingSeriesPipelineRegistration();
 
 }  // namespace evalrun

@@ -8,12 +8,11 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "geometry/angles.h"
 #include "util/error.h"
 
 namespace evalrun {
 namespace {
-
-constexpr double kDegToRad = M_PI / 180.0;
 
 void CheckInterval(const char* key, const std::vector<double>& range, double min, double max) {
   if (range.size() != 2 || range[0] > range[1] || range[0] < min || range[1] > max)
@@ -98,7 +97,7 @@ std::vector<DistractorDraw> DrawDistractors(const TestSceneOptions& options, siz
       const double side = unit(rng) < 0.5 ? -1.0 : 1.0;
       candidate.lateral_m = side * Lerp(options.lateral_m, unit(rng));
       candidate.depth_m = Lerp(options.depth_m, unit(rng));
-      candidate.yaw_rad = Lerp(options.yaw_deg, unit(rng)) * kDegToRad;
+      candidate.yaw_rad = DegToRad(Lerp(options.yaw_deg, unit(rng)));
       draw.candidates.push_back(candidate);
     }
     draws.push_back(std::move(draw));

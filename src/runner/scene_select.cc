@@ -8,7 +8,9 @@
 namespace evalrun {
 namespace {
 
-bool Answered(const TrialRow& row) { return row.status == "ok" || row.status == "refine_failed"; }
+bool Answered(const TrialRow& row) {
+  return row.status == TrialStatus::kOk || row.status == TrialStatus::kRefineFailed;
+}
 
 double InlierKey(const TrialRow& row) {
   return std::isnan(row.inlier_fraction) ? -1.0 : row.inlier_fraction;
@@ -43,7 +45,7 @@ TrialRow SelectSceneRow(const std::vector<TrialRow>& cluster_rows, const std::st
     const bool candidate = truth_object.empty() || row.predicted_object == truth_object;
     if (!candidate) continue;
     if (!Answered(row)) {
-      any_rejected |= row.status == "rejected";
+      any_rejected |= row.status == TrialStatus::kRejected;
       continue;
     }
     // Clusters come largest first: ties go to the larger one.
@@ -62,7 +64,7 @@ TrialRow SelectSceneRow(const std::vector<TrialRow>& cluster_rows, const std::st
   if (best >= 0) {
     row = Answer(cluster_rows[static_cast<size_t>(best)], scene_row, best);
     if (truth_object.empty()) {
-      row.status = "unscored";
+      row.status = TrialStatus::kUnscored;
       row.correct = false;
       row.pose_ok = false;
     } else if (truth_cluster >= 0 && best != truth_cluster) {
@@ -81,27 +83,27 @@ TrialRow SelectSceneRow(const std::vector<TrialRow>& cluster_rows, const std::st
     row.pose_ok = false;
     std::string predictions;
     for (size_t k = 0; k < cluster_rows.size(); ++k)
-      predictions +=
-          fmt::format("{}{}: {}", k == 0 ? "" : ", ", k,
-                      cluster_rows[k].predicted_object.empty() ? cluster_rows[k].status
-                                                               : cluster_rows[k].predicted_object);
+      predictions += fmt::format("{}{}: {}", k == 0 ? "" : ", ", k,
+                                 cluster_rows[k].predicted_object.empty()
+                                     ? std::string(StatusName(cluster_rows[k].status))
+                                     : cluster_rows[k].predicted_object);
     const bool all_failed =
         !cluster_rows.empty() &&
         std::all_of(cluster_rows.begin(), cluster_rows.end(), [&](const TrialRow& r) {
-          return r.status == "failed" && r.message == cluster_rows.front().message;
+          return r.status == TrialStatus::kFailed && r.message == cluster_rows.front().message;
         });
     if (cluster_rows.empty()) {
-      row.status = "not_found";
+      row.status = TrialStatus::kNotFound;
       row.message = "no cluster left after plane removal and clustering";
     } else if (all_failed) {
       // One reason for every cluster (no colour, say) is the scene's reason.
-      row.status = "failed";
+      row.status = TrialStatus::kFailed;
       row.message = "every cluster: " + cluster_rows.front().message;
     } else if (truth_object.empty()) {
-      row.status = "unscored";
+      row.status = TrialStatus::kUnscored;
       row.message = "no verified detection (clusters " + predictions + ")";
     } else {
-      row.status = any_rejected ? "rejected" : "not_found";
+      row.status = any_rejected ? TrialStatus::kRejected : TrialStatus::kNotFound;
       row.message =
           fmt::format("no cluster {} as {} (clusters {})", any_rejected ? "verified" : "recognised",
                       truth_object, predictions);

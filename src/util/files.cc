@@ -81,6 +81,15 @@ std::string ReadFile(const std::string& path) {
 
 std::string ParentFolder(const std::string& path) { return fs::path(path).parent_path().string(); }
 
+std::string PathInside(const std::string& folder, const std::string& relative) {
+  const fs::path normal = fs::path(relative).lexically_normal();
+  if (relative.empty() || normal.is_absolute() || normal.has_root_name() ||
+      (!normal.empty() && *normal.begin() == ".."))
+    throw InputError(folder + ": refusing to write \"" + relative +
+                     "\": it is not inside the results folder");
+  return (fs::path(folder) / normal).string();
+}
+
 std::string ResolvePath(const std::string& base_folder, const std::string& path) {
   const fs::path p(path);
   if (p.is_absolute() || base_folder.empty()) return p.lexically_normal().string();

@@ -18,4 +18,9 @@ std::string ReadFile(const std::string& path);
 std::string ParentFolder(const std::string& path);
 std::string ResolvePath(const std::string& base_folder, const std::string& path);
 
+// `folder`/`relative` for a file a run writes whose name holds user-given names (labels,
+// object ids). Names are checked at load (CheckFileName); this is the last line: a `relative`
+// that is absolute or climbs out of `folder` throws InputError naming both.
+std::string PathInside(const std::string& folder, const std::string& relative);
+
 }  // namespace evalrun

@@ -20,8 +20,8 @@
 #include <memory>
 #include <vector>
 
+#include "histogram/distance.h"
 #include "match/brute_force.h"
-#include "match/distance.h"
 #include "match/kdtree.h"
 #include "match/synthetic_histograms.h"
 #include "util/timer.h"

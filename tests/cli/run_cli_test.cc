@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -45,8 +46,10 @@ std::string Slurp(const fs::path& path) {
 
 std::string Binary() { return std::string(EVALRUN_BINARY_DIR) + "/evalrun"; }
 
-// Starts the binary with `arguments` (no shell), stdout and stderr to the given files.
-pid_t Spawn(const std::vector<std::string>& arguments, const fs::path& out, const fs::path& err) {
+// Starts the binary with `arguments` (no shell), stdout and stderr to the given files, in the
+// working directory `cwd` (default: the test's).
+pid_t Spawn(const std::vector<std::string>& arguments, const fs::path& out, const fs::path& err,
+            const fs::path& cwd = {}) {
   std::vector<std::string> all = {Binary()};
   all.insert(all.end(), arguments.begin(), arguments.end());
   std::vector<char*> argv;
@@ -56,6 +59,7 @@ pid_t Spawn(const std::vector<std::string>& arguments, const fs::path& out, cons
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (!cwd.empty()) posix_spawn_file_actions_addchdir_np(&actions, cwd.c_str());
   pid_t pid = -1;
   const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
@@ -161,6 +165,30 @@ void ExpectOneLineError(const Result& r, const std::string& fragment) {
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
 
+// Busy threads for as long as it lives: twice as many as the machine has cores, so whatever
+// runs meanwhile runs on a loaded machine (results must not depend on the load).
+class BusyLoad {
+ public:
+  BusyLoad() {
+    const unsigned n = 2 * std::max(1u, std::thread::hardware_concurrency());
+    for (unsigned i = 0; i < n; ++i)
+      threads_.emplace_back([this] {
+        volatile uint64_t x = 0;
+        while (!stop_.load(std::memory_order_relaxed)) x = x + 1;
+      });
+  }
+  ~BusyLoad() {
+    stop_ = true;
+    for (std::thread& t : threads_) t.join();
+  }
+  BusyLoad(const BusyLoad&) = delete;
+  BusyLoad& operator=(const BusyLoad&) = delete;
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> threads_;
+};
+
 size_t CountLines(const std::string& text) {
   return static_cast<size_t>(std::count(text.begin(), text.end(), '\n'));
 }
@@ -245,10 +273,16 @@ fs::path RunCliTest::suite_;
 
 TEST_F(RunCliTest, ThreadCountDoesNotChangeTrialsOrSummary) {
   const fs::path reference = Reference();  // 2 threads
-  // One thread, trained afresh (no cache): training must be thread-independent too.
-  const Result one = Run(
-      {Config(), "--quiet", "--no-cache", "--threads", "1", "--out", (folder_ / "t1").string()});
+  // One thread, trained afresh (no cache): training must be thread-independent too; and on a
+  // loaded machine (the reference ran unloaded): no wall-clock limit may change a result.
+  Result one;
+  {
+    const BusyLoad load;
+    one = Run(
+        {Config(), "--quiet", "--no-cache", "--threads", "1", "--out", (folder_ / "t1").string()});
+  }
   ASSERT_EQ(one.exit_code, 0) << one.err;
+  EXPECT_EQ(LoadJson(folder_ / "t1" / "manifest.json").at("wall_clock_caps"), json::array());
   const auto trials = ParseCsv(Slurp(folder_ / "t1" / "trials.csv"));
   EXPECT_EQ(trials.size(), 1u + 2 * 4 * 4 * 2);  // header + conditions x objects x views x desc.
   ExpectSameTrials(reference / "trials.csv", folder_ / "t1" / "trials.csv");
@@ -759,6 +793,93 @@ TEST_F(RunCliTest, BadDescriptorsAndSweepsAreOneLineErrors) {
   ExpectOneLineError(run("unknown2.json", R"(, "descriptors": [{"type": "sift"}])"), "sift");
   EXPECT_FALSE(fs::exists(out / "trials.csv"));
   EXPECT_FALSE(fs::exists(out / "journal.jsonl"));
+}
+
+// `evalrun show` re-creates exactly the view a trial saw (same seeds, same perturbation): the
+// same bytes as the run's own output.write_views files, with one pose overlay per row.
+TEST_F(RunCliTest, ShowRecreatesTheViewATrialSaw) {
+  const fs::path out = folder_ / "run";
+  const Result r =
+      RunInto(Config(R"(, "output": {"write_views": true})"), out, {"--set", "test.count=2"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // 2 conditions x 4 objects x 2 views: trial 13 is the 3 mm condition's cylinder, view 1.
+  const fs::path written = out / "views" / "c1" / "cylinder_yellow" / "test_0001";
+  ASSERT_TRUE(fs::exists(written / "depth.png")) << written;
+  const fs::path shown = folder_ / "shown";
+  const Result show = Run({"show", out.string(), "13", "--out", shown.string()});
+  ASSERT_EQ(show.exit_code, 0) << show.err;
+  for (const char* file : {"depth.png", "rgb.png", "mask.png", "cloud.pcd"}) {
+    const std::string original = Slurp(written / file);
+    ASSERT_FALSE(original.empty()) << file;
+    EXPECT_TRUE(original == Slurp(shown / file)) << file << " differs from the run's own";
+  }
+  for (const char* overlay : {"overlay_esf.png", "overlay_grsd.png"})
+    EXPECT_GT(fs::file_size(shown / overlay), 1000u) << overlay;
+  EXPECT_NE(show.out.find("esf: predicted"), std::string::npos) << show.out;
+  // Another trial's view is another picture: the comparison above could fail.
+  const Result other = Run({"show", out.string(), "12", "--out", (folder_ / "other").string()});
+  ASSERT_EQ(other.exit_code, 0) << other.err;
+  EXPECT_FALSE(Slurp(written / "depth.png") == Slurp(folder_ / "other" / "depth.png"));
+
+  ExpectOneLineError(Run({"show", out.string(), "16", "--out", shown.string()}), "trial");
+  ExpectOneLineError(Run({"show", (folder_ / "nothing").string(), "1"}), "manifest.json");
+}
+
+// A wall-clock cap is the user's choice only, and then the manifest and the log say so.
+TEST_F(RunCliTest, AWallClockCapIsRecordedAndWarned) {
+  const Result r = RunInto(Config(), folder_ / "out",
+                           {"--set", "pose.refine.max_time_ms=5000", "--set", "test.count=1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json caps = LoadJson(folder_ / "out" / "manifest.json").at("wall_clock_caps");
+  ASSERT_EQ(caps.size(), 2u) << caps;  // one per row (esf, grsd)
+  EXPECT_NE(caps[0].get<std::string>().find("descriptors[0].pose.refine.max_time_ms = 5000"),
+            std::string::npos)
+      << caps;
+  EXPECT_NE(r.err.find("wall-clock cap"), std::string::npos) << r.err;
+}
+
+// Names that become path components (name, label, object id) cannot reach outside the results
+// folder (issue 19: a label "x/../../victim/keep" overwrote a file outside --out).
+TEST_F(RunCliTest, NamesCannotWriteOutsideTheResultsFolder) {
+  const fs::path victim = folder_ / "victim";
+  fs::create_directories(victim / "work" / "results");
+  std::ofstream(victim / "keep-test.csv") << "original\n";
+  std::ofstream(victim / "work" / "summary.md") << "original\n";
+  auto unchanged = [&] {
+    EXPECT_EQ(Slurp(victim / "keep-test.csv"), "original\n");
+    EXPECT_EQ(Slurp(victim / "work" / "summary.md"), "original\n");
+    EXPECT_EQ(
+        std::distance(fs::recursive_directory_iterator(victim), fs::recursive_directory_iterator()),
+        4);  // work, work/results and the two files: nothing new anywhere
+  };
+  const fs::path out = folder_ / "out";  // --out itself may be made; nothing else
+  const Result label = RunInto(
+      Config(R"(, "descriptors": [{"type": "esf", "label": "x/../../../../keep"}])", "label.json"),
+      out);
+  ExpectOneLineError(label, "descriptors[0].label");
+  EXPECT_NE(label.err.find("file name"), std::string::npos) << label.err;
+  unchanged();
+
+  // "name": ".." with the default folder results/<name>, run from victim/work.
+  const std::string dotdot = Config(R"(, "name": "..")", "dotdot.json");
+  const fs::path err = folder_ / "dotdot_err.txt";
+  const pid_t pid = Spawn({dotdot, "--quiet", "--cache", SuiteCache()}, folder_ / "dotdot_out.txt",
+                          err, victim / "work");
+  ASSERT_GT(pid, 0);
+  Result name;
+  name.exit_code = Wait(pid);
+  name.err = Slurp(err);
+  ExpectOneLineError(name, "name");
+  unchanged();
+  ExpectOneLineError(RunInto(Config(), out, {"--set", "name=."}), "name");
+
+  // An object id of a dataset manifest.
+  const std::string dataset = Write("dots.json", R"({"name": "dots", "objects": [
+      {"id": "..", "shape": "sphere", "radius": 0.05, "color": [255, 0, 0]}]})");
+  const Result id = RunInto(Config(), out, {"--set", "dataset=" + dataset, "--set", "objects=[]"});
+  ExpectOneLineError(id, "objects[0].id");
+  unchanged();
+  EXPECT_FALSE(fs::exists(out / "trials.csv"));
 }
 
 }  // namespace

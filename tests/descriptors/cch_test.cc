@@ -177,7 +177,7 @@ TEST(Cch, BlocksAreNormalisedAndIdenticalHistogramsIntersectToOne) {
   const CchModel& model = *CchModelOf(*fitted);
   EXPECT_NEAR(HistogramIntersection(q, t),
               HistogramIntersection(model.BlockOf(q, 1), model.BlockOf(t, 1)), 1e-6);
-  EXPECT_EQ(fitted->default_distance(), "intersection");
+  EXPECT_EQ(fitted->default_distance(), DistanceType::kIntersection);
 }
 
 TEST(Cch, TranslatingTheObjectInTheImageKeepsTheHistogram) {

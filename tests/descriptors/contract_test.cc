@@ -72,10 +72,9 @@ TEST_P(DescriptorContract, HistogramsHaveTheDeclaredDimension) {
     EXPECT_EQ(signature.frames.size(), signature.histograms.size());
     EXPECT_EQ(signature.frame_valid.size(), signature.histograms.size());
   }
-  const std::string distance(descriptor_->default_distance());
-  EXPECT_TRUE(distance == "l1" || distance == "chi2" || distance == "l2" ||
-              distance == "intersection" || distance == "hellinger")
-      << distance;
+  // A registered distance: its name parses back to it.
+  const DistanceType distance = descriptor_->default_distance();
+  EXPECT_EQ(ParseDistance(DistanceName(distance)), distance) << DistanceName(distance);
 }
 
 TEST_P(DescriptorContract, SameInputGivesIdenticalOutput) {

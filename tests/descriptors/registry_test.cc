@@ -75,8 +75,10 @@ TEST(Registry, OptionsAreReadAndWritten) {
 
 TEST(Registry, DefaultDistances) {
   for (const char* name : {"esf", "vfh", "cvfh", "ourcvfh"})
-    EXPECT_EQ(CreateDescriptor({{"type", name}}, "d", Experiment())->default_distance(), "l1");
-  EXPECT_EQ(CreateDescriptor({{"type", "grsd"}}, "d", Experiment())->default_distance(), "chi2");
+    EXPECT_EQ(CreateDescriptor({{"type", name}}, "d", Experiment())->default_distance(),
+              DistanceType::kL1);
+  EXPECT_EQ(CreateDescriptor({{"type", "grsd"}}, "d", Experiment())->default_distance(),
+            DistanceType::kChiSquare);
 }
 
 TEST(Registry, OptionDocsDescribeEachKey) {

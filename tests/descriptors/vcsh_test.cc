@@ -311,7 +311,7 @@ TEST(VcshRegistry, CreatedByNameWithThePapersDistance) {
   const auto vcsh = CreateDescriptor({{"type", "vcsh"}}, "descriptors[0]", TestDocument());
   EXPECT_EQ(vcsh->name(), "vcsh");
   EXPECT_EQ(vcsh->dimension(), 960u);
-  EXPECT_EQ(vcsh->default_distance(), "chi2");
+  EXPECT_EQ(vcsh->default_distance(), DistanceType::kChiSquare);
   EXPECT_EQ(vcsh->options().at("alpha_reference"), "normal_vs_offset");
   EXPECT_EQ(vcsh->options().at("angles_over_90"), "clamp");
   const auto viewpoint =

@@ -103,7 +103,7 @@ TEST(VoschLayout, DimensionsAndRegistry) {
     const auto descriptor = create({{"type", type}});
     const std::vector<float> h = descriptor->Compute(cube).histograms.at(0);
     EXPECT_EQ(h.size(), descriptor->dimension()) << type;
-    EXPECT_EQ(descriptor->default_distance(), "chi2") << type;
+    EXPECT_EQ(descriptor->default_distance(), DistanceType::kChiSquare) << type;
   }
   const std::vector<float> convosch = create({{"type", "convosch"}})->Compute(cube).histograms[0];
   EXPECT_EQ(*std::max_element(convosch.begin(), convosch.end()), 1.0f);

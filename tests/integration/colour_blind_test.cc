@@ -46,7 +46,7 @@ TEST(ColourBlindTest, EsfAndGrsdGetTheShapeButNotTheColour) {
 
   std::map<std::string, int> trials, right_object, right_shape;
   for (const TrialRow& row : result.rows) {
-    ASSERT_EQ(row.status, "ok") << row.object << "/" << row.view << ": " << row.message;
+    ASSERT_EQ(row.status, TrialStatus::kOk) << row.object << "/" << row.view << ": " << row.message;
     ++trials[row.descriptor];
     right_object[row.descriptor] += row.correct;
     right_shape[row.descriptor] += ShapeOf(row.predicted_object) == ShapeOf(row.object);

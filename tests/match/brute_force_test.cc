@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include "match/distance.h"
+#include "histogram/distance.h"
 #include "match/synthetic_histograms.h"
 
 namespace evalrun {

@@ -1,4 +1,4 @@
-#include "match/distance.h"
+#include "histogram/distance.h"
 
 #include <cmath>
 #include <random>

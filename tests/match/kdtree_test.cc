@@ -6,8 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "histogram/distance.h"
 #include "match/brute_force.h"
-#include "match/distance.h"
 #include "match/synthetic_histograms.h"
 #include "util/error.h"
 

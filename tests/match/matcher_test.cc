@@ -92,21 +92,24 @@ TEST(MatcherTest, CreateMatcherUsesTheDescriptorDefaultDistance) {
   auto database = std::make_shared<Database>(2);
   database->Add(std::vector<float>{1, 0}, EntryLabel{0, 0, 0});
   MatcherOptions options;
-  auto matcher = CreateMatcher(options, database, "chi2", 1);
+  auto matcher = CreateMatcher(options, database, DistanceType::kChiSquare, 1);
   EXPECT_EQ(matcher->name(), "brute_force");
   EXPECT_EQ(matcher->distance(), DistanceType::kChiSquare);
   options.distance = "l2";
-  EXPECT_EQ(CreateMatcher(options, database, "chi2", 1)->distance(), DistanceType::kL2);
+  EXPECT_EQ(CreateMatcher(options, database, DistanceType::kChiSquare, 1)->distance(),
+            DistanceType::kL2);
   options.type = MatcherType::kKdTree;
-  EXPECT_EQ(CreateMatcher(options, database, "chi2", 1)->name(), "kdtree");
+  EXPECT_EQ(CreateMatcher(options, database, DistanceType::kChiSquare, 1)->name(), "kdtree");
   options.distance.clear();
   try {
-    CreateMatcher(options, database, "intersection", 1);
+    CreateMatcher(options, database, DistanceType::kIntersection, 1);
     FAIL() << "kd-tree over intersection";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("descriptor's default"), std::string::npos);
   }
-  EXPECT_THROW(CreateMatcher(MatcherOptions{}, database, "nope", 1), InputError);
+  options = MatcherOptions{};
+  options.distance = "nope";
+  EXPECT_THROW(CreateMatcher(options, database, DistanceType::kL1, 1), InputError);
 }
 
 TEST(TopKTest, KeepsTheBestPerGroupSortedWithTiesByIndex) {

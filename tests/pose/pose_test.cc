@@ -14,6 +14,7 @@
 #include "dataset/primitives.h"
 #include "geometry/test_shapes.h"
 #include "pose/estimate.h"
+#include "pose/multi_start.h"
 #include "pose/render_compare.h"
 #include "pose/scaling_series.h"
 #include "util/error.h"
@@ -248,7 +249,6 @@ TEST_P(RefineConvergenceTest, ConvergesFromAPerturbedStart) {
   ASSERT_GT(observed.size(), 1500u);
   RefineOptions options;
   options.method = GetParam().method;
-  options.max_time_ms = 10000;  // the accuracy under test, not this machine's load
   const Pose initial = Perturb(kTruth, 5, 10);
   const RefineResult result = RefinePose(observed, model, initial, options);
   ASSERT_TRUE(result.ok) << result.message;
@@ -337,6 +337,52 @@ TEST(RefineTest, TimeCapStopsAfterOneStep) {
   EXPECT_NE(result.message.find("time cap"), std::string::npos) << result.message;
   // One step already helps.
   EXPECT_LT(TransErrMm(result.cam_from_model, kTruth), TransErrMm(initial, kTruth));
+}
+
+// The default has no wall-clock cap: max_iterations alone ends the loop, so the result is the
+// same however slow the machine (issue 19: a 200 ms default bound under load).
+TEST(RefineTest, DefaultHasNoTimeCap) {
+  EXPECT_EQ(RefineOptions().max_time_ms, 0);
+  const ObjectModel object = Box();
+  const PoseModel model(object, 5000, 1);
+  const PointSet observed = PartialView(object, kTruth, 4000);
+  RefineOptions options;
+  options.convergence_mm = 0;
+  options.max_iterations = 40;
+  const Pose initial = Perturb(kTruth, 5, 10);
+  const RefineResult first = RefinePose(observed, model, initial, options);
+  EXPECT_TRUE(first.ok);
+  EXPECT_EQ(first.iterations, 40);
+  EXPECT_EQ(first.message, "");
+  // Identical when run again (nothing timed decides anything).
+  const RefineResult again = RefinePose(observed, model, initial, options);
+  EXPECT_EQ(again.iterations, first.iterations);
+  EXPECT_EQ(again.cam_from_model.rotation, first.cam_from_model.rotation);
+  EXPECT_EQ(again.cam_from_model.translation, first.cam_from_model.translation);
+}
+
+// Several starts: the one whose refinement explains the view best wins, wherever it stands.
+TEST(RefineTest, BestOfStartsKeepsTheBestVerifiedFit) {
+  const ObjectModel object = Box();
+  const PoseModel model(object, 5000, 1);
+  const PointSet observed = PartialView(object, kTruth, 4000);
+  const Pose near = Perturb(kTruth, 3, 5);
+  // 8 cm off: past ICP's 15 mm correspondence gate, it cannot be refined and explains nothing.
+  const Pose far(kTruth.rotation, kTruth.translation + Eigen::Vector3d(0.08, 0, 0));
+  VerifyOptions fit;
+  fit.enabled = true;
+  for (const std::vector<Pose>& starts :
+       {std::vector<Pose>{far, near}, std::vector<Pose>{near, far}}) {
+    const BestRefinement best = RefineBestOf(observed, model, starts, RefineOptions(), fit);
+    ASSERT_TRUE(best.refined.ok) << best.refined.message;
+    EXPECT_LT(RotErrDeg(best.refined.cam_from_model, kTruth), 1.0);
+    EXPECT_GT(best.verification.inlier_fraction, 0.9);
+    // The winner's own fit, not the last start's.
+    const Verification again = VerifyPose(observed, model, best.refined.cam_from_model, fit);
+    EXPECT_EQ(again.inlier_fraction, best.verification.inlier_fraction);
+  }
+  const BestRefinement none = RefineBestOf(observed, model, {}, RefineOptions(), fit);
+  EXPECT_FALSE(none.refined.ok);
 }
 
 TEST(RefineTest, NoneKeepsTheInitialPoseAndReportsItsFit) {

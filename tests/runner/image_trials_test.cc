@@ -116,13 +116,13 @@ TEST_F(CchRunTest, WindowSearchAndYawVoteFillTheirColumns) {
     if (row.descriptor == "esf") {
       // Not an image descriptor: no search; the yaw vote refuses it with a message.
       EXPECT_EQ(row.loc, -1);
-      EXPECT_EQ(row.status, "failed");
+      EXPECT_EQ(row.status, TrialStatus::kFailed);
       EXPECT_NE(row.message.find("yaw_vote needs a histogram-intersection"), std::string::npos)
           << row.message;
       continue;
     }
     ++cch_rows;
-    EXPECT_EQ(row.status, "ok") << row.message;
+    EXPECT_EQ(row.status, TrialStatus::kOk) << row.message;
     EXPECT_TRUE(row.correct) << row.object << " as " << row.predicted_object;
     ASSERT_TRUE(row.loc == 0 || row.loc == 1);
     located += row.loc;

@@ -65,7 +65,8 @@ TEST_F(RenderRefineRunTest, RenderRefineFixesWhatOnlyColourShows) {
   std::map<std::string, int> posed, recognised;
   std::map<std::string, double> worst_rotation;
   for (const TrialRow& row : result.rows) {
-    EXPECT_EQ(row.status, "ok") << row.descriptor << " " << row.object << ": " << row.message;
+    EXPECT_EQ(row.status, TrialStatus::kOk)
+        << row.descriptor << " " << row.object << ": " << row.message;
     if (!row.correct) continue;
     ++recognised[row.descriptor];
     posed[row.descriptor] += row.pose_ok ? 1 : 0;
@@ -96,7 +97,7 @@ TEST_F(RenderRefineRunTest, ADownSampledViewFailsItsRowsNamingWhy) {
   const RunResult result = RunExperiment(experiment, catalog, settings);
   ASSERT_EQ(result.rows.size(), 2u);
   for (const TrialRow& row : result.rows) {
-    EXPECT_EQ(row.status, "failed");
+    EXPECT_EQ(row.status, TrialStatus::kFailed);
     EXPECT_NE(row.message.find("render-and-compare needs the test view from the camera (640x480 "
                                "pixels, fx 525), found 320x240 pixels, fx 262.5"),
               std::string::npos)

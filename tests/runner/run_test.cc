@@ -121,6 +121,11 @@ void ExpectSameRow(const TrialRow& a, const TrialRow& b) {
   EXPECT_EQ(a.detection, b.detection);
   EXPECT_EQ(a.status, b.status);
   EXPECT_EQ(a.message, b.message);
+  ASSERT_EQ(a.extras.size(), b.extras.size());
+  for (const auto& [name, value] : a.extras) {
+    ASSERT_EQ(b.extras.count(name), 1u) << name;
+    EXPECT_SAME_DOUBLE(value, b.extras.at(name)) << name;
+  }
 }
 
 // A row whose doubles need all 17 digits, with a NaN or two.
@@ -163,8 +168,10 @@ TrialRow AwkwardRow(int64_t trial, const std::string& descriptor, std::vector<js
   r.cluster = 3;
   r.icp_rmse_mm = 1.0 / 3.0;
   for (int i = 0; i < 12; ++i) r.est_pose.push_back(0.1 * i + 1.0 / 7.0 - (i == 5 ? 1e-300 : 0));
-  r.status = "refine_failed";
+  r.status = TrialStatus::kRefineFailed;
   r.message = "icp diverged";
+  r.extras["achieved.occlusion.fraction"] = 0.1 + 0.2;
+  r.extras["achieved.depth_noise.sigma_mm"] = 1.0 / 3.0;
   return r;
 }
 
@@ -340,7 +347,7 @@ TEST_F(RunnerTest, TrialsCsvRoundTripsBitExactWithAwkwardMessages) {
     TrialRow r = AwkwardRow(static_cast<int64_t>(i), i % 2 ? "esf" : "grsd",
                             {sweep[0].values[i % 3], sweep[1].values[i % 2], sweep[2].values[0]});
     r.message = messages[i];
-    r.status = i % 3 ? "failed" : "ok";
+    r.status = i % 3 ? TrialStatus::kFailed : TrialStatus::kOk;
     r.view_azimuth_deg = std::ldexp(1.0 + static_cast<double>(i) * 1e-15, static_cast<int>(i));
     if (i == 4) r.rot_err_deg = kNaN;
     rows.push_back(r);
@@ -434,7 +441,7 @@ TrialRow Trial(int64_t trial, const std::string& descriptor, std::vector<json> c
   r.trans_err_mm = trans;
   r.add_mm = add;
   r.adds_mm = add;
-  r.status = status;
+  r.status = *ParseStatus(status);
   r.t_render_ms = 10.0 + static_cast<double>(trial);
   r.t_feature_ms = 2.0 * static_cast<double>(trial + 1);
   r.t_match_ms = 1;

@@ -64,7 +64,7 @@ struct Fixture {
     renderer->Render(Objects().objects[object], cam_from_model, experiment.lighting, &view);
     return view;
   }
-  PipelineOutcome Run(const RenderedView& view, size_t object, uint64_t seed = 5) {
+  ScalingSeriesOutcome Run(const RenderedView& view, size_t object, uint64_t seed = 5) {
     return RunScalingSeriesPipeline(options, search, models, pose_models, fields, view, object,
                                     seed);
   }
@@ -82,7 +82,7 @@ TEST(ScalingSeriesPipelineTest, NoiselessRendersAreWithinTwoMillimetresAndOneDeg
   for (size_t object : {kBattery, kCup}) {
     for (const ViewPoint& vp : {ViewPoint{0.3, 0.5, 0.7, 0.1}, ViewPoint{2.2, 0.9, 0.9, -0.2}}) {
       const Pose truth = CamFromModelForView(vp);
-      const PipelineOutcome outcome = f.Run(f.Render(object, truth), object);
+      const ScalingSeriesOutcome outcome = f.Run(f.Render(object, truth), object);
       ASSERT_TRUE(outcome.cam_from_model.has_value()) << outcome.message;
       EXPECT_TRUE(outcome.accepted) << outcome.message;
       const Symmetry& symmetry = Objects().objects[object].symmetry;
@@ -97,7 +97,7 @@ TEST(ScalingSeriesPipelineTest, ValidationRejectsASameColouredLookAlike) {
   Fixture& f = Shared();
   // The decoy alone, searched as a battery: its colour passes, its shape must not.
   const RenderedView decoy = f.Render(kDecoy, CamFromModelForView(ViewPoint{0.3, 0.5, 0.7, 0}));
-  const PipelineOutcome outcome = f.Run(decoy, kBattery);
+  const ScalingSeriesOutcome outcome = f.Run(decoy, kBattery);
   ASSERT_TRUE(outcome.cam_from_model.has_value()) << outcome.message;  // segmented
   EXPECT_FALSE(outcome.accepted);
   EXPECT_NE(outcome.message.find("validation"), std::string::npos) << outcome.message;
@@ -115,7 +115,7 @@ TEST(ScalingSeriesPipelineTest, SameColouredClutterBesideTheObjectIsNotChosen) {
   Rng rng(2);
   Clutter(clutter_options).Apply(&view, &record, rng);
   ASSERT_GT(record.values.at("pixels"), 500);
-  const PipelineOutcome outcome = f.Run(view, kBattery);
+  const ScalingSeriesOutcome outcome = f.Run(view, kBattery);
   ASSERT_TRUE(outcome.cam_from_model.has_value());
   EXPECT_TRUE(outcome.accepted) << outcome.message;
   const Symmetry& symmetry = Objects().objects[kBattery].symmetry;
@@ -127,8 +127,8 @@ TEST(ScalingSeriesPipelineTest, UnknownClassIsRecognisedAndTheSameSeedGivesTheSa
   Fixture& f = Shared();
   f.options.known_object = false;
   const RenderedView cup = f.Render(kCup, CamFromModelForView(ViewPoint{1.0, 0.7, 0.8, 0}));
-  const PipelineOutcome a = f.Run(cup, kBattery, 9);  // true_object is ignored
-  const PipelineOutcome b = f.Run(cup, kBattery, 9);
+  const ScalingSeriesOutcome a = f.Run(cup, kBattery, 9);  // true_object is ignored
+  const ScalingSeriesOutcome b = f.Run(cup, kBattery, 9);
   f.options.known_object = true;
   ASSERT_FALSE(a.ranked.empty());
   EXPECT_EQ(a.ranked.front(), kCup);
@@ -142,7 +142,7 @@ TEST(ScalingSeriesPipelineTest, ObjectNotInTheImageIsAFailureWithAMessage) {
   Fixture& f = Shared();
   // The cup's colour model on an image of the (yellow) battery: nothing is foreground.
   const RenderedView battery = f.Render(kBattery, CamFromModelForView(ViewPoint{0.3, 0.5, 0.7, 0}));
-  const PipelineOutcome outcome = f.Run(battery, kCup);
+  const ScalingSeriesOutcome outcome = f.Run(battery, kCup);
   EXPECT_FALSE(outcome.cam_from_model.has_value());
   EXPECT_TRUE(outcome.ranked.empty());
   EXPECT_NE(outcome.message.find("no foreground component"), std::string::npos);
@@ -206,7 +206,8 @@ TEST(ScalingSeriesPipelineTest, RunnerRowsAndTheInitialPoseOfADescriptor) {
   ASSERT_EQ(result.rows.size(), 2u * 3 * 2);
   EXPECT_EQ(result.train[0].views, 2u * 60);  // the colour models' training images
   for (const TrialRow& row : result.rows) {
-    EXPECT_EQ(row.status, "ok") << row.descriptor << " " << row.object << ": " << row.message;
+    EXPECT_EQ(row.status, TrialStatus::kOk)
+        << row.descriptor << " " << row.object << ": " << row.message;
     EXPECT_TRUE(row.correct) << row.descriptor << " " << row.object;
     EXPECT_LT(row.rot_err_deg, 2.0)
         << row.descriptor << " " << row.object << " view " << row.view << " inliers "

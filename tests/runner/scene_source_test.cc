@@ -158,7 +158,7 @@ TrialRow ClusterRow(const std::string& predicted, double inliers, const std::str
   row.correct = predicted == "milk";
   row.rank = row.correct ? 1 : 2;
   row.inlier_fraction = inliers;
-  row.status = status;
+  row.status = *ParseStatus(status);
   row.t_feature_ms = 2;
   row.detection = true;
   return row;
@@ -193,21 +193,21 @@ TEST(SceneSelectTest, NotFoundRejectedAndUnscored) {
   scene.object = "milk";
   const TrialRow none = SelectSceneRow({ClusterRow("cup", 0.9, "ok"), ClusterRow("lid", 0.8, "ok")},
                                        "milk", 1, scene);
-  EXPECT_EQ(none.status, "not_found");
+  EXPECT_EQ(none.status, TrialStatus::kNotFound);
   EXPECT_FALSE(none.correct);
   EXPECT_EQ(none.rank, 2);  // the object's cluster ranked milk second
   EXPECT_NE(none.message.find("1: lid"), std::string::npos);
   const TrialRow rejected = SelectSceneRow(
       {ClusterRow("cup", 0.9, "ok"), ClusterRow("milk", 0.3, "rejected")}, "milk", 1, scene);
-  EXPECT_EQ(rejected.status, "rejected");
+  EXPECT_EQ(rejected.status, TrialStatus::kRejected);
   EXPECT_EQ(rejected.Score().failed, true);
   TrialRow no_truth = scene;
   no_truth.object.clear();
   const TrialRow unscored = SelectSceneRow(
       {ClusterRow("cup", 0.6, "ok"), ClusterRow("lid", 0.8, "ok")}, "", -1, no_truth);
-  EXPECT_EQ(unscored.status, "unscored");
+  EXPECT_EQ(unscored.status, TrialStatus::kUnscored);
   EXPECT_EQ(unscored.predicted_object, "lid");
-  EXPECT_EQ(SelectSceneRow({}, "milk", -1, scene).status, "not_found");
+  EXPECT_EQ(SelectSceneRow({}, "milk", -1, scene).status, TrialStatus::kNotFound);
 }
 
 // The real scene end to end through RunExperiment: two pipelines, three scenes (the real
@@ -249,7 +249,7 @@ TEST(SceneRunTest, FindsTheRealCartonAndGoesOnPastBadScenes) {
   for (int d = 0; d < 2; ++d) {
     const TrialRow& row = *trials[static_cast<size_t>(d)];
     EXPECT_EQ(row.view, 0);
-    EXPECT_EQ(row.status, "ok") << row.descriptor << ": " << row.message;
+    EXPECT_EQ(row.status, TrialStatus::kOk) << row.descriptor << ": " << row.message;
     EXPECT_TRUE(row.correct) << row.descriptor << ": " << row.message;
     EXPECT_EQ(row.cluster, 0);
     EXPECT_LT(row.rot_err_deg, 2.0) << row.descriptor;
@@ -260,7 +260,7 @@ TEST(SceneRunTest, FindsTheRealCartonAndGoesOnPastBadScenes) {
   }
   // The missing file fails its rows and names itself; the run went on to the next scene.
   for (int d = 2; d < 4; ++d) {
-    EXPECT_EQ(trials[static_cast<size_t>(d)]->status, "failed");
+    EXPECT_EQ(trials[static_cast<size_t>(d)]->status, TrialStatus::kFailed);
     EXPECT_NE(trials[static_cast<size_t>(d)]->message.find("nope.pcd"), std::string::npos);
   }
   // Depth only: ESF still finds the carton (recognition scored by the pixel, no pose truth),
@@ -269,14 +269,14 @@ TEST(SceneRunTest, FindsTheRealCartonAndGoesOnPastBadScenes) {
   EXPECT_TRUE(esf.correct) << esf.message;
   EXPECT_TRUE(std::isnan(esf.rot_err_deg));
   const TrialRow& vcsh = *trials[5];
-  EXPECT_EQ(vcsh.status, "failed");
+  EXPECT_EQ(vcsh.status, TrialStatus::kFailed);
   EXPECT_NE(vcsh.message.find("needs colour"), std::string::npos) << vcsh.message;
   // Every cluster of both readable scenes has one detection row per pipeline.
   EXPECT_GE(detections.size(), 2u * 2u * 4u);
   for (const TrialRow* row : detections) {
     EXPECT_GE(row->cluster, 0);
     // The true object's nearest view is the best match exactly when the carton was predicted.
-    if (row->status == "failed") continue;  // described nothing
+    if (row->status == TrialStatus::kFailed) continue;  // described nothing
     ASSERT_FALSE(std::isnan(row->truth_distance)) << row->descriptor << " " << row->status;
     if (row->predicted_object == "milk") {
       EXPECT_EQ(row->truth_distance, row->match_distance);
@@ -305,7 +305,7 @@ TEST(BopExportTest, AcceptedEstimatesBecomeBopRows) {
     r.trial = trial;
     r.descriptor = "esf";
     r.predicted_object = predicted;
-    r.status = status;
+    r.status = *ParseStatus(status);
     r.inlier_fraction = 0.75;
     r.t_feature_ms = 100;
     r.t_pose_ms = 50;

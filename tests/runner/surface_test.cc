@@ -349,7 +349,7 @@ TEST_F(SurfaceConfigTest, ClassifierRowsRankByTheClassifier) {
       TrainSvm(*trained[0].database, experiment.descriptors[1].matcher.svm);
   int checked = 0;
   for (const TrialRow& row : result.rows) {
-    ASSERT_EQ(row.status, "ok") << row.message;
+    ASSERT_EQ(row.status, TrialStatus::kOk) << row.message;
     EXPECT_EQ(row.points, 3000u);
     const size_t object =
         static_cast<size_t>(std::find_if(catalog.objects.begin(), catalog.objects.end(),

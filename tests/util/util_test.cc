@@ -54,6 +54,20 @@ TEST(FilesTest, AtomicWriteReplacesWholeFile) {
   std::filesystem::remove_all(folder);
 }
 
+TEST(FilesTest, PathInsideRefusesPathsThatLeaveTheFolder) {
+  EXPECT_EQ(PathInside("out", "bop/a.csv"), "out/bop/a.csv");
+  EXPECT_EQ(PathInside("out", "views/x/../y"), "out/views/y");
+  for (const char* bad : {"../a", "x/../../a", "/tmp/a", "", "views/../../a"}) {
+    try {
+      PathInside("out", bad);
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("not inside the results folder"), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 TEST(FilesTest, ResolvePath) {
   EXPECT_EQ(ResolvePath("configs", "../datasets/a.json"), "datasets/a.json");
   EXPECT_EQ(ResolvePath("configs", "/abs/a.json"), "/abs/a.json");

@@ -1,6 +1,7 @@
 #pragma once
 
-// Internal to src/match: the per-bin terms of each distance and the loops that sum them.
+// Internal to src/histogram and src/match (the searches): the per-bin terms of each distance and
+// the loops that sum them.
 //
 // Every distance is Finish(Σ_i Term(q_i, x_i)) with Term >= 0 for finite inputs, so partial
 // sums only grow and a search can stop summing ("early abandoning") once the partial distance
@@ -15,9 +16,9 @@
 #include <cstdint>
 #include <cstring>
 
-#include "match/distance.h"
+#include "histogram/distance.h"
 
-namespace evalrun::match_internal {
+namespace evalrun::histogram_internal {
 
 inline constexpr size_t kLanes = 16;
 
@@ -178,4 +179,4 @@ inline float QueryOffset(const float* q, size_t blocks) {
   return 1.0f - SumLanes(lanes);
 }
 
-}  // namespace evalrun::match_internal
+}  // namespace evalrun::histogram_internal

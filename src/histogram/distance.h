@@ -52,6 +52,13 @@ float IntersectionDistance(Bins a, Bins b);
 // √(1 − Σ √(a_i b_i)) there, the Bhattacharyya-coefficient form).
 float HellingerDistance(Bins a, Bins b);
 
+// The CCH paper's match value mu(a, b) = sum_i min(a_i, b_i) (Ekvall et al. 2003, eq. 1): higher
+// is better, 1 for identical normalised histograms. What the window search and the yaw vote
+// compare, summed in double from eight float partial sums; IntersectionDistance (1 - mu up to
+// rounding) is the searches' lane-blocked form of it, so a match reports exactly its value.
+double HistogramIntersection(const float* a, const float* b, size_t n);
+double HistogramIntersection(const std::vector<float>& a, const std::vector<float>& b);
+
 // The distance of `type`. Throws std::logic_error when the sizes differ (a caller's bug).
 float ComputeDistance(DistanceType type, Bins a, Bins b);
 

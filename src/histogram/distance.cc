@@ -1,16 +1,16 @@
-#include "match/distance.h"
+#include "histogram/distance.h"
 
 #include <algorithm>
 #include <string>
 
-#include "match/kernels.h"
+#include "histogram/kernels.h"
 #include "util/error.h"
 
 namespace evalrun {
 
 namespace {
 
-using match_internal::kLanes;
+using histogram_internal::kLanes;
 
 // The kernels' sum over unpadded inputs: whole blocks in place, the tail copied into
 // zero-padded blocks (Term(0, 0) = 0, so this is exactly the padded database row's sum).
@@ -18,8 +18,8 @@ template <typename M>
 float Evaluate(Bins a, Bins b) {
   EVALRUN_CHECK(a.size == b.size, "histograms of " + std::to_string(a.size) + " and " +
                                       std::to_string(b.size) + " bins");
-  match_internal::Lanes lanes = {};
-  match_internal::Lanes sum_lanes = {};
+  histogram_internal::Lanes lanes = {};
+  histogram_internal::Lanes sum_lanes = {};
   float raw[kLanes], q[kLanes], x[kLanes];
   for (size_t begin = 0; begin < a.size; begin += kLanes) {
     const size_t count = std::min(kLanes, a.size - begin);
@@ -33,12 +33,12 @@ float Evaluate(Bins a, Bins b) {
       std::copy_n(b.data + begin, count, x);
     }
     for (size_t j = 0; j < kLanes; ++j) q[j] = M::Prepare(raw[j]);
-    for (int k = 0; k < 4; ++k) sum_lanes.quarter[k] += match_internal::Load4(raw + 4 * k);
-    match_internal::AddBlock<M>(q, x, &lanes);
+    for (int k = 0; k < 4; ++k) sum_lanes.quarter[k] += histogram_internal::Load4(raw + 4 * k);
+    histogram_internal::AddBlock<M>(q, x, &lanes);
   }
   // The same offset QueryOffset computes for a padded query.
-  const float offset = 1.0f - match_internal::SumLanes(sum_lanes);
-  return M::Finish(match_internal::SumLanes(lanes), offset);
+  const float offset = 1.0f - histogram_internal::SumLanes(sum_lanes);
+  return M::Finish(histogram_internal::SumLanes(lanes), offset);
 }
 
 struct NamedDistance {
@@ -57,17 +57,21 @@ constexpr NamedDistance kDistances[] = {
 
 }  // namespace
 
-float L1Distance(Bins a, Bins b) { return Evaluate<match_internal::L1Metric>(a, b); }
-float L2Distance(Bins a, Bins b) { return Evaluate<match_internal::L2Metric>(a, b); }
-float ChiSquareDistance(Bins a, Bins b) { return Evaluate<match_internal::ChiSquareMetric>(a, b); }
-float IntersectionDistance(Bins a, Bins b) {
-  return Evaluate<match_internal::IntersectionMetric>(a, b);
+float L1Distance(Bins a, Bins b) { return Evaluate<histogram_internal::L1Metric>(a, b); }
+float L2Distance(Bins a, Bins b) { return Evaluate<histogram_internal::L2Metric>(a, b); }
+float ChiSquareDistance(Bins a, Bins b) {
+  return Evaluate<histogram_internal::ChiSquareMetric>(a, b);
 }
-float HellingerDistance(Bins a, Bins b) { return Evaluate<match_internal::HellingerMetric>(a, b); }
+float IntersectionDistance(Bins a, Bins b) {
+  return Evaluate<histogram_internal::IntersectionMetric>(a, b);
+}
+float HellingerDistance(Bins a, Bins b) {
+  return Evaluate<histogram_internal::HellingerMetric>(a, b);
+}
 
 float ComputeDistance(DistanceType type, Bins a, Bins b) {
-  return match_internal::WithMetric(type,
-                                    [&](auto metric) { return Evaluate<decltype(metric)>(a, b); });
+  return histogram_internal::WithMetric(
+      type, [&](auto metric) { return Evaluate<decltype(metric)>(a, b); });
 }
 
 std::string_view DistanceName(DistanceType type) {
@@ -94,6 +98,23 @@ std::string DistanceNameList() {
   std::string list;
   for (const auto& entry : kDistances) list += (list.empty() ? "" : ", ") + std::string(entry.name);
   return list;
+}
+
+double HistogramIntersection(const float* a, const float* b, size_t n) {
+  // Eight independent partial sums: vectorisable without reassociating a single sum.
+  float partial[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8)
+    for (int j = 0; j < 8; ++j) partial[j] += std::min(a[i + j], b[i + j]);
+  double sum = 0;
+  for (; i < n; ++i) sum += std::min(a[i], b[i]);
+  for (float p : partial) sum += p;
+  return sum;
+}
+
+double HistogramIntersection(const std::vector<float>& a, const std::vector<float>& b) {
+  EVALRUN_CHECK(a.size() == b.size(), "histograms of one size expected");
+  return HistogramIntersection(a.data(), b.data(), a.size());
 }
 
 }  // namespace evalrun

@@ -1,0 +1,25 @@
+#pragma once
+
+// Every pipeline's outcome is scored here, the same way: the metrics are applied once,
+// outside the pipelines, against the test case's ground truth.
+
+#include <string>
+
+#include "dataset/catalog.h"
+#include "metrics/score.h"
+#include "runner/pipeline.h"
+#include "runner/results.h"
+#include "runner/test_source.h"
+
+namespace evalrun {
+
+// The trial row of `outcome`: `row` (the test case's columns and the row's label) with what
+// the pipeline found. Outcomes that stand (ok, refine_failed) are scored against `truth`: the
+// rank of the true object, and with a true pose the pose errors and success (`thresholds`); a
+// true object without a pose scores the recognition alone, no true object nothing. Failed and
+// rejected outcomes keep what they found, unscored.
+TrialRow ScoreOutcome(TrialRow row, const TrialOutcome& outcome, const GroundTruth& truth,
+                      const Catalog& catalog, const ObjectModels& models,
+                      const SuccessThresholds& thresholds);
+
+}  // namespace evalrun
