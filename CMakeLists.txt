@@ -17,6 +17,18 @@ if(CCACHE_PROGRAM)
 endif()
 
 option(EVALRUN_BUILD_TESTS "Build the unit tests and benchmarks" ON)
+# scripts/fuzz: a separate build (build-fuzz/) of the libFuzzer targets, everything in it
+# compiled with AddressSanitizer and UndefinedBehaviorSanitizer.
+option(EVALRUN_FUZZ "Build the libFuzzer targets of tests/fuzz instead of the tests (clang)" OFF)
+if(EVALRUN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "EVALRUN_FUZZ needs clang (configure with CXX=clang++ CC=clang)")
+  endif()
+  set(EVALRUN_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefined
+                         -fno-omit-frame-pointer)
+  add_compile_options(${EVALRUN_SANITIZERS} -fsanitize=fuzzer-no-link)
+  add_link_options(${EVALRUN_SANITIZERS})
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io features filters search kdtree surface)
@@ -49,7 +61,9 @@ endfunction()
 
 add_subdirectory(src)
 
-if(EVALRUN_BUILD_TESTS)
+if(EVALRUN_FUZZ)
+  add_subdirectory(tests/fuzz)
+elseif(EVALRUN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()

@@ -40,6 +40,7 @@
 #include "util/error.h"
 #include "util/files.h"
 #include "util/log.h"
+#include "util/parallel.h"
 #include "util/process.h"
 #include "util/random.h"
 
@@ -122,9 +123,18 @@ int RunTrials(const RunArguments& args, const Experiment& experiment, const Cata
   const ExperimentOptions& options = experiment.options;
   // The baseline is read before any work: a missing or broken one is a run that did not start.
   nlohmann::json baseline;
-  if (!args.check.empty()) baseline = LoadSummary(args.check);
   if (!(args.tolerance >= 0 && args.tolerance <= 1))
     throw InputError(fmt::format("--tolerance: expected 0..1, found {}", args.tolerance));
+  if (!args.check.empty()) {
+    baseline = LoadSummary(args.check);
+    // Its rows and their types are held against the rows this run will have (a shard's rows
+    // are only its conditions': those pair up after the run).
+    nlohmann::json skeleton = SummarySkeleton(SummaryPlan::Of(experiment, {}));
+    if (!args.shard.empty() && ParseShard(args.shard).second > 1) skeleton = baseline;
+    CheckOptions check_options;
+    check_options.tolerance = args.tolerance;
+    CheckAgainstBaseline(skeleton, baseline, args.check, check_options);
+  }
   RunSettings settings;
   settings.threads = args.threads;
   settings.progress = !args.quiet;
@@ -164,6 +174,7 @@ int RunTrials(const RunArguments& args, const Experiment& experiment, const Cata
   manifest["wall_seconds"] = result.wall_seconds;
   manifest["cache_folder"] = settings.cache_folder;
   manifest["wall_clock_caps"] = caps;
+  manifest["inputs_hash"] = InputsHash(experiment, catalog);
   WriteFileAtomic(folder + "/manifest.json", manifest.dump(2) + "\n");
   // Everything is written: the journal has done its job.
   std::filesystem::remove(folder + "/" + kJournalFile);
@@ -172,9 +183,53 @@ int RunTrials(const RunArguments& args, const Experiment& experiment, const Cata
   return kExitOk;
 }
 
+// More workers than this many per core only add memory and contention.
+constexpr int kMaxThreadsPerCore = 4;
+// What one worker holds per camera pixel (views, clouds, render targets; measured ~36 B).
+constexpr int64_t kWorkerBytesPerPixel = 40;
+
+// Refuses a camera and thread count whose per-worker buffers would not fit this machine's
+// memory: a bad_alloc hours into a run helps nobody.
+void CheckWorkerMemory(const Intrinsics& camera, int threads) {
+  const int64_t pages = ::sysconf(_SC_PHYS_PAGES), page_size = ::sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || page_size <= 0) return;
+  const double physical = static_cast<double>(pages) * static_cast<double>(page_size);
+  const double needed = static_cast<double>(int64_t{camera.width} * camera.height) *
+                        kWorkerBytesPerPixel * ResolveThreadCount(threads);
+  if (needed > 0.75 * physical)
+    throw InputError(fmt::format(
+        "camera: a {} x {} camera needs about {:.1f} GiB for {} workers, more than 3/4 of this "
+        "machine's {:.1f} GiB: use fewer --threads or a smaller camera",
+        camera.width, camera.height, needed / (1 << 30), ResolveThreadCount(threads),
+        physical / (1 << 30)));
+}
+
+// --resume continues a run of this config only: a finished folder of another config is not
+// silently replaced.
+void CheckResumeTarget(const std::string& folder, const Experiment& experiment) {
+  const std::string manifest_path = folder + "/manifest.json";
+  if (std::filesystem::exists(folder + "/" + kJournalFile) ||
+      !std::filesystem::exists(manifest_path))
+    return;
+  const nlohmann::json manifest = nlohmann::json::parse(ReadFile(manifest_path), nullptr, false);
+  const bool ours = manifest.is_object() && manifest.contains("config_hash") &&
+                    manifest["config_hash"] == experiment.hash;
+  if (!ours)
+    throw InputError(fmt::format(
+        "{}: config_hash: expected {} (this config) to resume, found {}: the folder holds a "
+        "finished run of another config; choose another --out",
+        manifest_path, experiment.hash,
+        manifest.is_object() && manifest.contains("config_hash") ? manifest["config_hash"].dump()
+                                                                 : "none"));
+}
+
 int Run(const RunArguments& args, const std::string& command_line) {
-  if (args.threads < 0)
-    throw InputError(fmt::format("--threads: expected >= 0, found {}", args.threads));
+  const int max_threads = kMaxThreadsPerCore * ResolveThreadCount(0);
+  if (args.threads < 0 || args.threads > max_threads)
+    throw InputError(
+        fmt::format("--threads: expected 0..{} ({} per core; 0 = one per core), "
+                    "found {}",
+                    max_threads, kMaxThreadsPerCore, args.threads));
   RunContext context;
   context.command_line = command_line;
   context.start_time = UtcNowIso8601();
@@ -184,6 +239,9 @@ int Run(const RunArguments& args, const std::string& command_line) {
                              : !options.output.folder.empty() ? options.output.folder
                                                               : "results/" + options.name;
   EnsureWritableFolder(folder, args.out.empty() ? "output.folder" : "--out");
+  const FolderLock lock(folder, args.out.empty() ? "output.folder" : "--out");
+  if (args.resume) CheckResumeTarget(folder, experiment);
+  CheckWorkerMemory(options.camera, args.threads);
   const Catalog catalog = LoadCatalog(experiment.dataset_path, options.objects);
   if (catalog.objects.empty())
     throw InputError(experiment.dataset_path +
@@ -230,11 +288,19 @@ int Render(const RenderArguments& args) {
     // --set without a config applies to an empty one (camera.*, lighting.*, render.*).
     Document document;
     document.path = "--set";
-    document.root = nlohmann::json::object();
+    // The keys a run requires are not this command's: name it, and take --dataset.
+    document.root = {{"name", "render"},
+                     {"dataset", dataset_path.empty() ? "(--dataset)" : dataset_path}};
     for (const auto& assignment : args.overrides) ApplyOverride(assignment, &document);
     ReadOptions(document, document.root, "", &options);
   }
   if (dataset_path.empty()) throw InputError("--dataset: expected a dataset manifest, found none");
+  for (const auto& [flag, value] : {std::pair{"--azimuth", args.azimuth_deg},
+                                    {"--elevation", args.elevation_deg},
+                                    {"--distance", args.distance},
+                                    {"--roll", args.roll_deg}})
+    if (!std::isfinite(value))
+      throw InputError(fmt::format("{}: expected a finite number, found {}", flag, value));
   if (!(args.distance > 0))
     throw InputError(fmt::format("--distance: expected > 0 m, found {}", args.distance));
   if (std::abs(args.elevation_deg) > 90)
@@ -328,7 +394,7 @@ int Merge(const std::vector<std::string>& folders, const std::string& out, bool 
     const std::string path = folder + "/manifest.json";
     nlohmann::json manifest = nlohmann::json::parse(ReadFile(path), nullptr, false);
     if (manifest.is_discarded() || !manifest.contains("shard") || !manifest["shard"].is_string() ||
-        !manifest.contains("config_hash"))
+        !manifest.contains("config_hash") || !manifest["config_hash"].is_string())
       throw InputError(path +
                        ": expected the manifest.json of a finished evalrun run, found "
                        "something else (is the shard still running?)");
@@ -343,6 +409,15 @@ int Merge(const std::vector<std::string>& folders, const std::string& out, bool 
           fmt::format("{}: config_hash: expected {} (as {}), found {}: shards of "
                       "different configs",
                       path, hash, folders[0], manifest["config_hash"].dump()));
+    // Shards run on other machines may have read other model or scene files.
+    auto inputs = [](const nlohmann::json& m) {
+      return m.contains("inputs_hash") ? m["inputs_hash"].dump() : std::string("none");
+    };
+    if (!manifests.empty() && inputs(manifest) != inputs(manifests.front()))
+      throw InputError(fmt::format(
+          "{}: inputs_hash: expected {} (as {}), found {}: the shards read different objects "
+          "or scene files",
+          path, inputs(manifests.front()), folders[0], inputs(manifest)));
     if (n != shard_count || seen[static_cast<size_t>(k)])
       throw InputError(
           fmt::format("{}: shard: expected one of the {} shards not given yet, "
@@ -372,6 +447,15 @@ int Merge(const std::vector<std::string>& folders, const std::string& out, bool 
         row.detection = true;
         shard_rows.push_back(std::move(row));
       }
+    // A shard whose files were cut short (copied while running, a full disk) is not merged.
+    const nlohmann::json& recorded = manifests[i]["trials"];
+    if (!recorded.is_number_unsigned() || recorded.get<size_t>() != shard_rows.size())
+      throw InputError(fmt::format(
+          "{}/trials.csv: expected {} rows{} (the trials its manifest.json counts), found {}: "
+          "the shard's files are incomplete",
+          folders[i], recorded.dump(),
+          std::filesystem::exists(detections_path) ? " with detections.csv" : "",
+          shard_rows.size()));
     rows.insert(rows.end(), std::make_move_iterator(shard_rows.begin()),
                 std::make_move_iterator(shard_rows.end()));
   }
@@ -379,7 +463,19 @@ int Merge(const std::vector<std::string>& folders, const std::string& out, bool 
   // restores the unsharded order.
   std::stable_sort(rows.begin(), rows.end(),
                    [](const TrialRow& a, const TrialRow& b) { return a.trial < b.trial; });
+  // The BOP results and scene pictures need the experiment and its objects, as the run had:
+  // read before anything is written.
+  const Experiment experiment = ExperimentFromManifest(manifests[0], folders[0] + "/manifest.json");
+  Catalog catalog;
+  try {
+    catalog = LoadCatalog(experiment.dataset_path, experiment.options.objects);
+  } catch (const InputError& e) {
+    throw InputError(std::string(e.what()) +
+                     " (merge reads the run's objects for bop/ and pictures/: run it in the "
+                     "folder the shards ran in)");
+  }
   EnsureWritableFolder(out, "--out");
+  const FolderLock lock(out, "--out");
   nlohmann::json summary = MakeSummary(plan, rows);
   summary["config_hash"] = hash;
   summary["shard"] = "1/1";
@@ -388,6 +484,8 @@ int Merge(const std::vector<std::string>& folders, const std::string& out, bool 
                          ? manifest["config"]["output"].value("plots", true)
                          : true;
   WriteRunFiles(out, rows, plan.sweep, summary, plots);
+  WriteBopResults(out, experiment, catalog, rows);
+  WriteScenePictures(out, experiment, catalog, rows);
   manifest["shard"] = "1/1";
   manifest["merged_from"] = folders;
   manifest["trials"] = rows.size();
@@ -548,8 +646,9 @@ int Main(int argc, char** argv) {
   try {
     app.parse(arguments);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? kExitOk : kExitBadInput;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::fprintf(stderr, "error: command line: %s (see evalrun --help)\n", e.what());
+    return kExitBadInput;
   }
   if (run->parsed()) {
     if (run_args.quiet) SetLogLevel(LogLevel::kWarning);

@@ -120,13 +120,9 @@ nlohmann::json LoadBopModelsInfo(const std::string& path, const std::string& whe
   }
   nlohmann::json root;
   try {
-    root = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    std::string message = e.what();
-    const auto bracket = message.find("] ");  // drop "[json.exception.parse_error.101] "
-    if (bracket != std::string::npos) message = message.substr(bracket + 2);
-    throw InputError(fmt::format("{}: {}: expected a BOP models_info.json (JSON), found {}", where,
-                                 path, message));
+    root = ParseJson(text, path);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: {} (expected a BOP models_info.json)", where, e.what()));
   }
   if (!root.is_object()) {
     throw InputError(

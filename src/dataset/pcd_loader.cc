@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <exception>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -69,11 +70,26 @@ void CheckPcdHeader(const std::string& path, const std::string& bytes) {
   uint64_t width = 0, height = 1, points = 0;
   bool has_points = false;
   std::string data;
+  std::set<std::string> keys_seen;
   while (data.empty()) {
     if (!scanner.Next(&line)) fail("not a PCD file (no DATA line in its header)");
     SplitBlanks(line, &tokens);
     if (tokens.empty() || tokens[0].front() == '#') continue;
-    const std::string_view key = tokens[0];
+    // PCL matches keys by prefix ("COUNTb" is COUNT) and takes a repeated key again, reading
+    // past its arrays: only the format's keys, each once, get as far as PCL.
+    const std::string_view key = tokens[0] == "COLUMNS" ? "FIELDS" : tokens[0];
+    static constexpr std::string_view kKeys[] = {"VERSION", "FIELDS", "SIZE",   "TYPE",
+                                                 "COUNT",   "WIDTH",  "HEIGHT", "VIEWPOINT",
+                                                 "POINTS",  "DATA"};
+    if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys))
+      fail(
+          fmt::format("not a PCD file or a malformed header: line {}: expected a header key "
+                      "(VERSION, FIELDS, SIZE, TYPE, COUNT, WIDTH, HEIGHT, VIEWPOINT, POINTS, "
+                      "DATA), found '{}'",
+                      scanner.line_number(), tokens[0]));
+    if (!keys_seen.insert(std::string(key)).second)
+      fail(fmt::format("header line {}: expected {} once, found it again", scanner.line_number(),
+                       key));
     const auto numbers = [&](std::vector<size_t>* out) {
       out->clear();
       for (size_t i = 1; i < tokens.size(); ++i) {

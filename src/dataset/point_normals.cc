@@ -49,25 +49,35 @@ class PointGrid {
     const Eigen::Vector3f& q = points_[query];
     const Eigen::Vector3i centre = CellOf(q);
     std::priority_queue<std::pair<float, int>> best;  // the worst of the best on top
+    auto consider = [&](int index) {
+      const float d2 = (points_[index] - q).squaredNorm();
+      if (static_cast<int>(best.size()) < k) {
+        best.emplace(d2, index);
+      } else if (d2 < best.top().first) {
+        best.pop();
+        best.emplace(d2, index);
+      }
+    };
+    size_t cells_visited = 0;
     for (int ring = 0; ring <= max_ring_; ++ring) {
+      // A point far from all others (an outlier of a scan) would search shell after empty
+      // shell: once the shells cost more than the points, every point is looked at instead.
+      if (cells_visited > points_.size()) {
+        best = {};
+        for (size_t index = 0; index < points_.size(); ++index) consider(static_cast<int>(index));
+        break;
+      }
       for (int dx = -ring; dx <= ring; ++dx) {
         for (int dy = -ring; dy <= ring; ++dy) {
-          for (int dz = -ring; dz <= ring; ++dz) {
-            if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) != ring) continue;
+          // The shell only: inside it, z takes its two faces (in the same order as before).
+          const bool side = std::abs(dx) == ring || std::abs(dy) == ring;
+          for (int dz = -ring; dz <= ring; dz += side || ring == 0 ? 1 : 2 * ring) {
+            ++cells_visited;
             const Eigen::Vector3i cell = centre + Eigen::Vector3i(dx, dy, dz);
             if ((cell.array() < 0).any() || (cell.array() >= cells_.array()).any()) continue;
             const auto it = ranges_.find(Key(cell));
             if (it == ranges_.end()) continue;
-            for (size_t i = it->second.first; i < it->second.second; ++i) {
-              const int index = order_[i];
-              const float d2 = (points_[index] - q).squaredNorm();
-              if (static_cast<int>(best.size()) < k) {
-                best.emplace(d2, index);
-              } else if (d2 < best.top().first) {
-                best.pop();
-                best.emplace(d2, index);
-              }
-            }
+            for (size_t i = it->second.first; i < it->second.second; ++i) consider(order_[i]);
           }
         }
       }

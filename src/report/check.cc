@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "config/document.h"
 #include "report/summary_tables.h"
 #include "report/table.h"
 #include "util/error.h"
@@ -110,15 +111,7 @@ CheckResult CheckAgainstBaseline(const json& current, const json& baseline,
 }
 
 json LoadSummary(const std::string& path) {
-  const std::string text = ReadFile(path);
-  json summary;
-  try {
-    summary = json::parse(text);
-  } catch (const json::parse_error& e) {
-    // e.what() is one line: "[json.exception.parse_error.101] parse error at line 3, column 7: …"
-    throw InputError(fmt::format("{}: expected JSON, found a syntax error at byte {}: {}", path,
-                                 e.byte, e.what()));
-  }
+  json summary = ParseJson(ReadFile(path), path);
   CheckSummaryShape(summary, path);
   return summary;
 }

@@ -48,9 +48,11 @@ std::string CompareTable(const nlohmann::json& before, const nlohmann::json& aft
       [](const SummaryColumn& a, const SummaryColumn& b) { return a.condition == b.condition; },
       &columns);
   const double scale = info.is_rate ? 100.0 : 1.0;
+  const SummaryRows before_rows(before), after_rows(after);
   auto value = [&](const nlohmann::json& summary, const std::string& descriptor,
                    const SummaryColumn& column) {
-    const nlohmann::json* row = FindRow(summary, descriptor, column.condition);
+    const nlohmann::json* row =
+        (&summary == &before ? before_rows : after_rows).Find(descriptor, column.condition);
     return row == nullptr ? std::nan("") : MetricValue(*row, info) * scale;
   };
 

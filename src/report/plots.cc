@@ -132,6 +132,7 @@ std::string PlotSvg(const json& summary, const std::string& metric, const std::s
   xs.erase(std::unique(xs.begin(), xs.end()), xs.end());
 
   const std::vector<std::string> descriptors = SummaryDescriptors(summary);
+  const SummaryRows rows(summary);
   std::vector<Series> series;
   for (size_t d = 0; d < descriptors.size(); ++d)
     for (size_t c = 0; c < combinations.size(); ++c) {
@@ -141,8 +142,8 @@ std::string PlotSvg(const json& summary, const std::string& metric, const std::s
       s.name = descriptors[d] + (other_keys.empty() ? "" : ", " + combinations[c].label);
       for (double x : xs) {
         json condition = combinations[c].condition;
-        condition[axis_key] = x;  // a double; FindRow matches it to an integer 2 as well
-        const json* row = FindRow(summary, descriptors[d], condition);
+        condition[axis_key] = x;  // a double; it finds an integer 2 as well
+        const json* row = rows.Find(descriptors[d], condition);
         const double y = row ? MetricValue(*row, info) * (info.is_rate ? 100.0 : 1.0)
                              : std::numeric_limits<double>::quiet_NaN();
         if (std::isfinite(y)) s.points.emplace_back(x, y);

@@ -84,11 +84,14 @@ class CsvCells {
   std::vector<std::string>& cells_;
 };
 
+// One sweep axis's values by the trials.csv cell each is written as.
+using SweepCells = std::map<std::string, const nlohmann::json*>;
+
 // One line's cells into a row; errors name the file, the line and the column.
 class CsvParser {
  public:
   CsvParser(const std::string& path, size_t line, const std::vector<std::string>& header,
-            const std::vector<std::string>& cells, const std::vector<SweepAxis>& sweep)
+            const std::vector<std::string>& cells, const std::vector<SweepCells>& sweep)
       : path_(path), line_(line), header_(header), c_(cells), sweep_(sweep) {}
 
   void operator()(const char*, double& value) {
@@ -134,12 +137,10 @@ class CsvParser {
   }
   void JsonOnly(const char*, bool&) {}
   void Condition(std::vector<nlohmann::json>& values) {
-    for (const SweepAxis& axis : sweep_) {
-      const auto match =
-          std::find_if(axis.values.begin(), axis.values.end(),
-                       [&](const nlohmann::json& v) { return SweepCell(v) == c_[i_]; });
-      if (match == axis.values.end()) throw Fail("one of the sweep's values");
-      values.push_back(*match);
+    for (const SweepCells& axis : sweep_) {
+      const auto match = axis.find(c_[i_]);
+      if (match == axis.end()) throw Fail("one of the sweep's values");
+      values.push_back(*match->second);
       ++i_;
     }
   }
@@ -170,7 +171,7 @@ class CsvParser {
   size_t line_;
   const std::vector<std::string>& header_;
   const std::vector<std::string>& c_;
-  const std::vector<SweepAxis>& sweep_;
+  const std::vector<SweepCells>& sweep_;
   size_t i_ = 0;
 };
 
@@ -219,6 +220,17 @@ SummaryPlan SummaryPlan::Of(const Experiment& experiment, const std::vector<Trai
   return plan;
 }
 
+nlohmann::json SummarySkeleton(const SummaryPlan& plan) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& values : SweepConditions(plan.sweep))
+    for (const std::string& descriptor : plan.descriptors)
+      rows.push_back({{"descriptor", descriptor},
+                      {"condition", ConditionJson(plan.sweep, values)},
+                      {"recognition_rate", nullptr},
+                      {"pose_success_rate", nullptr}});
+  return {{"experiment", plan.experiment}, {"rows", std::move(rows)}};
+}
+
 std::string TrialsCsv(const std::vector<TrialRow>& rows, const std::vector<SweepAxis>& sweep) {
   const ColumnNames& columns = Columns();
   Table table;
@@ -256,13 +268,17 @@ std::vector<TrialRow> ReadTrialsCsv(const std::string& path, const std::vector<S
   if (distinct.size() != header.size() || distinct.count(""))
     throw InputError(fmt::format("{}: line 1: expected distinct, non-empty column names, found {}",
                                  path, fmt::join(header, ",")));
+  std::vector<SweepCells> sweep_cells(sweep.size());
+  for (size_t a = 0; a < sweep.size(); ++a)
+    for (const nlohmann::json& value : sweep[a].values)
+      sweep_cells[a].emplace(SweepCell(value), &value);
   std::vector<TrialRow> rows;
   for (size_t line = 1; line < cells.size(); ++line) {
     if (cells[line].size() != header.size())
       throw InputError(fmt::format("{}: line {}: expected {} cells, found {}", path, line + 1,
                                    header.size(), cells[line].size()));
     TrialRow row;
-    CsvParser parser(path, line + 1, header, cells[line], sweep);
+    CsvParser parser(path, line + 1, header, cells[line], sweep_cells);
     TrialRow::VisitColumns(row, parser);
     rows.push_back(std::move(row));
   }
@@ -453,20 +469,23 @@ SummaryPlan PlanFromSummary(const nlohmann::json& summary, const std::string& so
   }
   const std::vector<std::vector<nlohmann::json>> conditions = SweepConditions(plan.sweep);
   plan.train.resize(conditions.size() * plan.descriptors.size());
+  // Indexed once: a scan of the conditions per row would be quadratic in them.
+  std::map<nlohmann::json, size_t> condition_index;
+  for (size_t c = 0; c < conditions.size(); ++c)
+    condition_index.emplace(ConditionJson(plan.sweep, conditions[c]), c);
   for (const auto& row : summary.at("rows")) {
     if (!row.contains("train")) continue;
-    for (size_t c = 0; c < conditions.size(); ++c) {
-      if (ConditionJson(plan.sweep, conditions[c]) != row.at("condition")) continue;
-      for (size_t d = 0; d < plan.descriptors.size(); ++d) {
-        if (plan.descriptors[d] != row.at("descriptor")) continue;
-        TrainInfo& info = plan.train[c * plan.descriptors.size() + d];
-        const auto& train = row.at("train");
-        info.views = train.value("views", size_t{0});
-        info.failed_views = train.value("failed_views", size_t{0});
-        info.entries = train.value("entries", size_t{0});
-        info.seconds = train.value("seconds", 0.0);
-        info.from_cache = train.value("from_cache", false);
-      }
+    const auto found = condition_index.find(row.at("condition"));
+    if (found == condition_index.end()) continue;
+    for (size_t d = 0; d < plan.descriptors.size(); ++d) {
+      if (plan.descriptors[d] != row.at("descriptor")) continue;
+      TrainInfo& info = plan.train[found->second * plan.descriptors.size() + d];
+      const auto& train = row.at("train");
+      info.views = train.value("views", size_t{0});
+      info.failed_views = train.value("failed_views", size_t{0});
+      info.entries = train.value("entries", size_t{0});
+      info.seconds = train.value("seconds", 0.0);
+      info.from_cache = train.value("from_cache", false);
     }
   }
   return plan;

@@ -43,6 +43,9 @@ std::vector<TrialRow> ReadTrialsCsv(const std::string& path, const std::vector<S
 // inlier_fraction {mean, median}, time_ms {render, preprocess, feature, match, pose: {mean,
 // median, p95}}, train {views, failed_views, entries, seconds, from_cache}. NaN as null.
 nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>& rows);
+// The summary a run of `plan` will have, before it ran: a row per condition and descriptor
+// with the rates null, so a baseline can be held against it before any work.
+nlohmann::json SummarySkeleton(const SummaryPlan& plan);
 
 // The summary with the object as one more (last) sweep axis, "object": the per-object table
 // of a run (`evalrun report --by-object`), e.g. a paper's per-object pose errors. Objects in

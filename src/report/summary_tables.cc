@@ -197,11 +197,12 @@ Table MetricTable(const json& summary, const MetricInfo& metric, TableFormat for
     table.header.push_back(PlainText(column.label, format));
     table.right_align.push_back(true);
   }
+  const SummaryRows rows(summary);
   std::vector<std::vector<std::string>> cells;  // per column
   for (const SummaryColumn& column : columns) {
     std::vector<double> values;
     for (const std::string& descriptor : descriptors) {
-      const json* row = FindRow(summary, descriptor, column.condition);
+      const json* row = rows.Find(descriptor, column.condition);
       values.push_back(row ? MetricValue(*row, metric) : kNaN);
     }
     cells.push_back(NumberColumn(values, metric.decimals, metric.is_rate ? 100.0 : 1.0,
@@ -244,11 +245,12 @@ Table TimingTable(const json& summary, TableFormat format) {
   table.right_align = {false, true, true, true, true, true, true, true};
   // Per column of the output: the values of each descriptor.
   std::vector<std::vector<double>> values(7, std::vector<double>(descriptors.size(), kNaN));
+  const SummaryRows rows(summary);
   for (size_t d = 0; d < descriptors.size(); ++d) {
     double trials = 0, failed = 0;
     std::vector<double> feature, match, pose;
     for (const SummaryColumn& column : columns) {
-      const json* row = FindRow(summary, descriptors[d], column.condition);
+      const json* row = rows.Find(descriptors[d], column.condition);
       if (!row) continue;
       auto count = [](double n) { return std::isnan(n) ? 0.0 : n; };
       trials += count(Number(*row, {"n_trials"}));
@@ -312,9 +314,10 @@ std::string LongFormCsv(const json& summary) {
   table.header.push_back("descriptor");
   for (const std::string& key : keys) table.header.push_back(key);
   for (const Stat& stat : stats) table.header.push_back(stat.column);
+  const SummaryRows rows(summary);
   for (const std::string& descriptor : SummaryDescriptors(summary))
     for (const SummaryColumn& column : columns) {
-      const json* row = FindRow(summary, descriptor, column.condition);
+      const json* row = rows.Find(descriptor, column.condition);
       if (!row) continue;
       std::vector<std::string> cells = {descriptor};
       for (const std::string& key : keys) {
@@ -552,17 +555,18 @@ std::vector<std::string> SummaryDescriptors(const json& summary) {
   return names;
 }
 
-const json* FindRow(const json& summary, std::string_view descriptor, const json& condition) {
+SummaryRows::SummaryRows(const json& summary) {
   for (const json& row : summary.at("rows")) {
     const auto name = row.find("descriptor");
-    const auto cond = row.find("condition");
-    // nlohmann compares integer and floating-point numbers by value, so 2 matches 2.0.
-    if (name != row.end() && name->is_string() &&
-        name->get_ref<const std::string&>() == descriptor && cond != row.end() &&
-        *cond == condition)
-      return &row;
+    const auto condition = row.find("condition");
+    if (name != row.end() && name->is_string() && condition != row.end())
+      rows_.emplace(std::make_pair(name->get<std::string>(), *condition), &row);  // first stays
   }
-  return nullptr;
+}
+
+const json* SummaryRows::Find(const std::string& descriptor, const json& condition) const {
+  const auto it = rows_.find(std::make_pair(descriptor, condition));
+  return it == rows_.end() ? nullptr : it->second;
 }
 
 std::string SummaryTable(const json& summary, TableFormat format, const std::string& metric) {

@@ -4,8 +4,10 @@
 // the best value of each column in bold. Also the small helpers plots.h and check.h share: which
 // conditions a summary has, what a condition is called, where a metric lives in a row.
 
+#include <map>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -57,10 +59,18 @@ std::vector<SummaryColumn> SummaryColumns(const nlohmann::json& summary);
 // The summary's "descriptors" in order, then any descriptor that only appears in its rows.
 std::vector<std::string> SummaryDescriptors(const nlohmann::json& summary);
 
-// The first row with this descriptor and condition (compared as JSON, so 2 and 2.0 match), or
-// nullptr.
-const nlohmann::json* FindRow(const nlohmann::json& summary, std::string_view descriptor,
-                              const nlohmann::json& condition);
+// A summary's rows by descriptor and condition, indexed once: a table looks up every cell,
+// and a scan per cell would be quadratic in the conditions. Conditions compare as JSON (its
+// ordering, like its ==, compares numbers by value: 2 finds 2.0).
+class SummaryRows {
+ public:
+  explicit SummaryRows(const nlohmann::json& summary);
+  // The first row with this descriptor and condition, or nullptr.
+  const nlohmann::json* Find(const std::string& descriptor, const nlohmann::json& condition) const;
+
+ private:
+  std::map<std::pair<std::string, nlohmann::json>, const nlohmann::json*> rows_;
+};
 
 // Short axis names: each key's last path component ("perturb.depth_noise.sigma_mm" →
 // "sigma_mm"), or the full key where two keys would share a short name.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <regex>
 #include <set>
 
 #include <fmt/format.h>
@@ -48,6 +49,11 @@ void ViewSetOptions::Check() const {
   CheckInterval("distance_range", distance_range, 1e-3, 1e3);
   CheckRange("surface_points", surface_points, 1, 100000000);
   CheckRange("surface_noise_mm", surface_noise_mm, 0, 1000);
+}
+
+int64_t ViewSetOptions::MaxCount() const {
+  if (sampler != Sampler::kGrid) return count;
+  return int64_t{elevation_count} * std::lround(360.0 / azimuth_step_deg);
 }
 
 std::vector<ViewPoint> ViewSetOptions::Generate(Rng& rng) const {
@@ -97,6 +103,13 @@ ViewSetOptions ExperimentOptions::DefaultTestViews() {
 void SweepAxis::Check() const {
   CheckNotEmpty("key", key);
   if (values.empty()) throw OptionError("values", "expected at least one value, found none");
+  // Two equal values would be two table columns but one summary row (JSON compares 1 and 1.0
+  // as equal, as the summary does).
+  std::set<nlohmann::json> seen;
+  for (size_t i = 0; i < values.size(); ++i)
+    if (!seen.insert(values[i]).second)
+      throw OptionError("values[" + std::to_string(i) + "]",
+                        "expected distinct values, found " + values[i].dump() + " twice");
   for (size_t i = 0; i < also.size(); ++i) {
     if (also[i].empty())
       throw OptionError("also[" + std::to_string(i) + "]", "expected a key, found \"\"");
@@ -105,6 +118,65 @@ void SweepAxis::Check() const {
                         "expected a key other than key and the others, found \"" + also[i] + "\"");
   }
 }
+
+void LimitsOptions::Check() const {
+  CheckRange("max_trials", static_cast<double>(max_trials), 1, 1e12);
+  CheckRange("max_conditions", static_cast<double>(max_conditions), 1, 1e12);
+  CheckRange("max_camera_pixels", static_cast<double>(max_camera_pixels), 1, 16384.0 * 16384);
+}
+
+namespace {
+
+// Keys read once per run rather than per condition: sweeping one would change nothing, or
+// only part of the run, under table columns that say otherwise.
+struct FixedKey {
+  const char* key;  // the key and everything below it
+  const char* reason;
+};
+constexpr FixedKey kFixedKeys[] = {
+    {"name", "it names the run"},
+    {"dataset", "the catalog is loaded once"},
+    {"objects", "the catalog is loaded once"},
+    {"output", "one run writes one set of files"},
+    {"sweep", "the conditions come from it"},
+    {"seed", "perturbations and object models draw from the run's seed"},
+    {"camera", "the test renderers are made once per worker"},
+    {"render", "the test renderers are made once per worker"},
+    {"limits", "they bound the whole run"},
+    {"scenes.files", "the scene pictures and BOP files follow the run's scenes"},
+    {"scenes.pictures", "the pictures are written once per run"},
+    {"pose.model_points", "the object models are built once"},
+    {"pose.scaling_series.field_cell_mm", "the distance fields are built once"},
+    {"metrics.max_model_points", "the object models are built once"},
+    {"metrics.top_k", "the summary counts top-k once per run"},
+};
+
+bool IsOrIsBelow(const std::string& key, const std::string& prefix) {
+  return key.compare(0, prefix.size(), prefix) == 0 &&
+         (key.size() == prefix.size() || key[prefix.size()] == '.' || key[prefix.size()] == '[');
+}
+
+// Why `key` cannot be a sweep axis, or "" when it can.
+std::string WhyFixed(const std::string& key) {
+  for (const FixedKey& fixed : kFixedKeys)
+    if (IsOrIsBelow(key, fixed.key)) return fixed.reason;
+  // A row's options may vary; the row itself (its type, label, presence) may not.
+  static const std::regex kRow("descriptors(\\[[0-9]+\\](\\.(label|type))?)?");
+  if (std::regex_match(key, kRow)) return "the table's rows are fixed per run";
+  return "";
+}
+
+// The number of conditions of `sweep` (the product of its axes' sizes), saturating at `limit`+1.
+int64_t ConditionCount(const std::vector<SweepAxis>& sweep, int64_t limit) {
+  int64_t count = 1;
+  for (const SweepAxis& axis : sweep) {
+    count *= static_cast<int64_t>(axis.values.size());
+    if (count > limit) return limit + 1;
+  }
+  return count;
+}
+
+}  // namespace
 
 void ExperimentOptions::Check() const {
   CheckFileName("name", name);  // it names the results folder and the BOP files
@@ -128,11 +200,26 @@ void ExperimentOptions::Check() const {
     std::vector<std::pair<std::string, std::string>> keys = {{sweep[i].key, axis + ".key"}};
     for (size_t a = 0; a < sweep[i].also.size(); ++a)
       keys.emplace_back(sweep[i].also[a], axis + ".also[" + std::to_string(a) + "]");
-    for (const auto& [key, where] : keys)
+    for (const auto& [key, where] : keys) {
       if (std::find(swept.begin(), swept.end(), key) != swept.end())
         throw OptionError(where, "expected each key once, found \"" + key + "\" twice");
+      const std::string why = WhyFixed(key);
+      if (!why.empty())
+        throw OptionError(where, "expected a key that can vary per condition, found \"" + key +
+                                     "\" (" + why + ")");
+    }
     for (const auto& named : keys) swept.push_back(named.first);
   }
+  if (ConditionCount(sweep, limits.max_conditions) > limits.max_conditions)
+    throw OptionError("sweep", fmt::format("expected at most limits.max_conditions = {} "
+                                           "conditions, found more (raise the limit to run them)",
+                                           limits.max_conditions));
+  const int64_t pixels = int64_t{camera.width} * camera.height;
+  if (pixels > limits.max_camera_pixels)
+    throw OptionError("camera",
+                      fmt::format("expected at most limits.max_camera_pixels = {} "
+                                  "pixels, found {} x {} = {}",
+                                  limits.max_camera_pixels, camera.width, camera.height, pixels));
 }
 
 namespace {
@@ -258,7 +345,11 @@ void ReadExperiment(Experiment* experiment) {
                      std::to_string(experiment->options.test_scene.distractors));
   // The resolved chain (defaults filled in) replaces the raw list, for manifest.json and hash.
   experiment->options.perturb = experiment->perturb->ToJson();
-  experiment->hash = Hasher().Add(WriteOptions(experiment->options).dump()).HexDigest();
+  // Limits bound the run without changing its results: a run resumed with a raised limit is
+  // the same run.
+  nlohmann::json hashed = WriteOptions(experiment->options);
+  hashed.erase("limits");
+  experiment->hash = Hasher().Add(hashed.dump()).HexDigest();
 }
 
 }  // namespace
@@ -300,13 +391,34 @@ Experiment ExperimentFromManifest(const nlohmann::json& manifest, const std::str
   return experiment;
 }
 
+namespace {
+
+// A copy of `document` without its sweep, for one condition: the sweep's values would make
+// each condition's copy, reading and hash as long as the sweep, the set-up quadratic.
+Document WithoutSweep(const Document& document) {
+  Document copy;
+  copy.path = document.path;
+  copy.root = nlohmann::json::object();
+  for (auto it = document.root.begin(); it != document.root.end(); ++it)
+    if (it.key() != "sweep") copy.root[it.key()] = it.value();
+  // Origins are sorted: "sweep", "sweep.…", "sweep[…" sit between "sweep" and "sweep\\".
+  const auto first = document.origins.lower_bound("sweep");
+  const auto last = document.origins.lower_bound("sweep\\");
+  copy.origins.insert(document.origins.begin(), first);
+  copy.origins.insert(last, document.origins.end());
+  copy.origins["sweep"] = document.OriginOf("sweep");  // names the sweep in errors
+  return copy;
+}
+
+}  // namespace
+
 Experiment ApplyCondition(const Experiment& experiment, const std::vector<nlohmann::json>& values) {
   const std::vector<SweepAxis>& sweep = experiment.options.sweep;
   EVALRUN_CHECK(values.size() == sweep.size(), "one value per sweep axis");
   if (sweep.empty()) return experiment;
   Experiment condition;
   condition.config_path = experiment.config_path;
-  condition.document = experiment.document;
+  condition.document = WithoutSweep(experiment.document);
   for (size_t i = 0; i < sweep.size(); ++i) {
     std::vector<std::string> keys = {sweep[i].key};
     keys.insert(keys.end(), sweep[i].also.begin(), sweep[i].also.end());

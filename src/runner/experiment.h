@@ -82,6 +82,8 @@ struct ViewSetOptions {
   // camera at azimuth 0, elevation 0, `distance` (the rotation and the points come from
   // MakeSurfaceView, per view).
   std::vector<ViewPoint> Generate(Rng& rng) const;
+  // How many views Generate returns at most (fibonacci may drop some), without making them.
+  int64_t MaxCount() const;
 };
 
 struct OutputOptions {
@@ -122,6 +124,25 @@ struct SweepAxis {
   void Check() const;
 };
 
+// Bounds on what one run may ask for, checked before any work so a typo (a camera of 16384^2,
+// a sweep of a million values) is a one-line error instead of hours or an exhausted machine.
+// Raise one (--set limits.max_trials=...) to run a bigger plan on purpose.
+struct LimitsOptions {
+  int64_t max_trials = 10000000;
+  int64_t max_conditions = 100000;
+  int64_t max_camera_pixels = 4096 * 4096;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v("max_trials", max_trials,
+      "largest plan: test cases x rows (the run is refused with its size above this)");
+    v("max_conditions", max_conditions, "largest sweep grid: the product of its axes' values");
+    v("max_camera_pixels", max_camera_pixels,
+      "largest camera.width x camera.height (each worker holds ~40 bytes per pixel)");
+  }
+  void Check() const;
+};
+
 // An experiment config (JSON or YAML). Paths are relative to the config file.
 struct ExperimentOptions {
   std::string name;
@@ -150,6 +171,7 @@ struct ExperimentOptions {
   MetricsOptions metrics;
   std::vector<SweepAxis> sweep;
   OutputOptions output;
+  LimitsOptions limits;
 
   template <class V>
   void VisitFields(V& v) {
@@ -190,6 +212,7 @@ struct ExperimentOptions {
       "conditions: [{\"key\": \"perturb.depth_noise.sigma_mm\", \"values\": [0, 2, 4]}, "
       "...]; several axes form a grid");
     v("output", output, "output settings");
+    v("limits", limits, "bounds on the run's size, checked before any work");
   }
   void Check() const;
 

@@ -1,8 +1,9 @@
 #include "runner/journal.h"
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -45,7 +46,8 @@ void Journal::Record(int64_t test_case, const std::vector<TrialRow>& rows) {
 void Journal::Append(const std::string& line) {
   if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() ||
       std::fputc('\n', file_) == EOF || std::fflush(file_) != 0)
-    throw std::runtime_error(path_ + ": cannot append to the journal (disk full?)");
+    throw InputError(path_ + ": cannot append to the journal: " + std::strerror(errno) +
+                     " (the test cases it holds are kept: free space and --resume)");
 }
 
 void Journal::Read(const std::vector<std::string>& checked,

@@ -34,8 +34,8 @@ class Journal {
   // Starts writing (the header, unless the journal existed): called once training succeeded,
   // so a run refused before its first trial leaves no journal.
   void Open();
-  // Appends one finished test case; thread-safe. Throws std::runtime_error when the disk
-  // refuses the line.
+  // Appends one finished test case; thread-safe. Throws InputError when the disk refuses the
+  // line (full, say): the lines before it stay.
   void Record(int64_t test_case, const std::vector<TrialRow>& rows);
 
  private:

@@ -1,5 +1,6 @@
 #include "runner/run.h"
 
+#include <algorithm>
 #include <atomic>
 #include <map>
 #include <memory>
@@ -21,6 +22,7 @@
 #include "runner/training_store.h"
 #include "util/error.h"
 #include "util/files.h"
+#include "util/hash.h"
 #include "util/log.h"
 #include "util/parallel.h"
 #include "util/random.h"
@@ -46,6 +48,26 @@ struct Plan {
   std::vector<bool> condition_needed;
 };
 
+// Refuses a plan above limits.max_trials before condition `c`'s test cases are made (they
+// could exhaust memory), counting the cases of the conditions before it and at most
+// `condition`'s views per object.
+void CheckPlanSize(const Experiment& experiment, const Catalog& catalog, size_t conditions,
+                   size_t c, size_t planned_cases, const ExperimentOptions& condition) {
+  const int64_t rows = std::max<int64_t>(1, static_cast<int64_t>(experiment.descriptors.size()));
+  const int64_t cases =
+      condition.scenes.files.empty()
+          ? static_cast<int64_t>(catalog.objects.size()) * condition.test.MaxCount()
+          : static_cast<int64_t>(condition.scenes.files.size());
+  const int64_t trials = (static_cast<int64_t>(planned_cases) + cases) * rows;
+  const int64_t limit = experiment.options.limits.max_trials;
+  if (trials > limit)
+    throw InputError(fmt::format(
+        "{}: limits.max_trials: expected a plan of at most {} trials, found {} ({} test cases x "
+        "{} rows) in the first {} of {} conditions; raise limits.max_trials to run it",
+        experiment.document.OriginOf("limits.max_trials"), limit, trials,
+        static_cast<int64_t>(planned_cases) + cases, rows, c + 1, conditions));
+}
+
 Plan MakePlan(const Experiment& experiment, const Catalog& catalog, const ObjectModels& models,
               const RunSettings& settings) {
   Plan plan;
@@ -57,6 +79,8 @@ Plan MakePlan(const Experiment& experiment, const Catalog& catalog, const Object
   }
   for (size_t c = 0; c < plan.conditions.size(); ++c) {
     ConditionState& condition = *plan.conditions[c];
+    CheckPlanSize(experiment, catalog, plan.conditions.size(), c, plan.cases.size(),
+                  condition.experiment.options);
     condition.source = CreateTestSource(experiment, condition.experiment, condition.values);
     const std::vector<TestCase> cases = condition.source->Plan(c, catalog);
     plan.cases.insert(plan.cases.end(), cases.begin(), cases.end());
@@ -224,17 +248,18 @@ std::vector<TrialRow> RunTestCase(const ConditionState& condition, const Prepare
 
 // The journal of this run and shard in `settings.out_folder` (none without one), with what
 // an earlier, killed run of it finished (only this shard's test cases).
-std::unique_ptr<Journal> OpenJournal(const Experiment& experiment, const Plan& plan,
-                                     const RunSettings& settings,
+std::unique_ptr<Journal> OpenJournal(const Experiment& experiment, const Catalog& catalog,
+                                     const Plan& plan, const RunSettings& settings,
                                      std::map<int64_t, std::vector<TrialRow>>* finished) {
   if (settings.out_folder.empty()) return nullptr;
   const nlohmann::json header{
       {"config_hash", experiment.hash},
+      {"inputs_hash", InputsHash(experiment, catalog)},
       {"shard", fmt::format("{}/{}", settings.shard_index + 1, settings.shard_count)},
       {"test_cases", plan.cases.size()}};
-  auto journal = std::make_unique<Journal>(settings.out_folder + "/" + kJournalFile, header,
-                                           std::vector<std::string>{"config_hash", "shard"},
-                                           settings.resume, finished);
+  auto journal = std::make_unique<Journal>(
+      settings.out_folder + "/" + kJournalFile, header,
+      std::vector<std::string>{"config_hash", "inputs_hash", "shard"}, settings.resume, finished);
   for (auto it = finished->begin(); it != finished->end();) {
     const bool ours = it->first >= 0 && static_cast<size_t>(it->first) < plan.cases.size() &&
                       static_cast<int>(it->first % settings.shard_count) == settings.shard_index;
@@ -272,6 +297,24 @@ void Execute(const Plan& plan, const std::vector<size_t>& to_run, const Catalog&
 
 }  // namespace
 
+std::string InputsHash(const Experiment& experiment, const Catalog& catalog) {
+  Hasher hasher;
+  for (const ObjectModel& object : catalog.objects) hasher.Add(object.id).Add(object.content_hash);
+  const std::string config_dir = ParentFolder(experiment.config_path);  // as LoadScene resolves
+  for (const SceneFileOptions& scene : experiment.options.scenes.files)
+    for (const std::string& file : {scene.file, scene.rgb}) {
+      if (file.empty()) continue;
+      std::string bytes;
+      try {
+        bytes = ReadFile(ResolvePath(config_dir, file));
+      } catch (const InputError&) {
+        bytes = "(unreadable)";  // its trials fail and say why
+      }
+      hasher.Add(file).Add(bytes);
+    }
+  return hasher.HexDigest();
+}
+
 RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
                         const RunSettings& settings) {
   EVALRUN_CHECK(settings.shard_count >= 1 && settings.shard_index >= 0 &&
@@ -291,7 +334,8 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
   result.test_cases = plan.mine.size();
   // The journal first: a journal of another run fails before any training.
   std::map<int64_t, std::vector<TrialRow>> finished;
-  const std::unique_ptr<Journal> journal = OpenJournal(experiment, plan, settings, &finished);
+  const std::unique_ptr<Journal> journal =
+      OpenJournal(experiment, catalog, plan, settings, &finished);
   result.test_cases_resumed = finished.size();
   if (!finished.empty())
     Log(LogLevel::kInfo, "resuming: {} of {} test cases already done", finished.size(),

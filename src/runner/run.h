@@ -36,6 +36,12 @@ struct RunResult {
 // caller removes it after writing the results).
 inline constexpr const char* kJournalFile = "journal.jsonl";
 
+// A hash of what the run reads besides its config: every object's content (mesh, texture,
+// scale, symmetry: ObjectModel::content_hash) and every scene file's bytes. The journal holds
+// it, so a resume after an edited mesh or capture is refused instead of mixing old and new
+// trials; manifest.json records it.
+std::string InputsHash(const Experiment& experiment, const Catalog& catalog);
+
 // Runs the experiment: trains (or loads from the cache) every descriptor, then runs every
 // trial of this shard — each (condition, object, test view) is rendered, perturbed and
 // preprocessed once and then described, matched, posed and scored by every descriptor —

@@ -1,6 +1,7 @@
 #include "util/files.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -94,6 +95,37 @@ std::string ResolvePath(const std::string& base_folder, const std::string& path)
   const fs::path p(path);
   if (p.is_absolute() || base_folder.empty()) return p.lexically_normal().string();
   return (fs::path(base_folder) / p).lexically_normal().string();
+}
+
+FolderLock::FolderLock(const std::string& folder, const std::string& what) {
+  const std::string path = folder + "/.evalrun.lock";
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0)
+    throw InputError(what + ": " + folder +
+                     ": cannot create its lock file: " + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int error = errno;
+    char holder[256] = {};
+    const ssize_t got = ::pread(fd_, holder, sizeof(holder) - 1, 0);
+    ::close(fd_);
+    fd_ = -1;
+    if (error != EWOULDBLOCK)
+      throw InputError(what + ": " + folder + ": cannot lock it: " + std::strerror(error));
+    std::string who = got > 0 ? std::string(holder, static_cast<size_t>(got)) : "another process";
+    while (!who.empty() && (who.back() == '\n' || who.back() == ' ')) who.pop_back();
+    throw InputError(what + ": " + folder + ": another evalrun is writing this folder (" + who +
+                     "): wait for it or choose another folder");
+  }
+  const std::string holder = "pid " + std::to_string(::getpid()) + " on " + HostName() + "\n";
+  // Best effort: without the note the lock still holds; a refused run names "another process".
+  if (::ftruncate(fd_, 0) == 0) {
+    const ssize_t written = ::pwrite(fd_, holder.data(), holder.size(), 0);
+    (void)written;
+  }
+}
+
+FolderLock::~FolderLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the lock
 }
 
 }  // namespace evalrun

@@ -23,4 +23,18 @@ std::string ResolvePath(const std::string& base_folder, const std::string& path)
 // that is absolute or climbs out of `folder` throws InputError naming both.
 std::string PathInside(const std::string& folder, const std::string& relative);
 
+// An exclusive lock on a results folder while the object lives (flock on FOLDER/.evalrun.lock,
+// released by the kernel when the process ends however it ends), so two runs never write one
+// folder at once. Throws InputError "WHAT: FOLDER: ... pid P on HOST" when another holds it.
+class FolderLock {
+ public:
+  FolderLock(const std::string& folder, const std::string& what);
+  ~FolderLock();
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 }  // namespace evalrun

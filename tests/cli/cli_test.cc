@@ -11,6 +11,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "test_config.h"
+
 namespace evalrun {
 namespace {
 
@@ -56,13 +58,15 @@ class CliTest : public ::testing::Test {
     std::ofstream(path) << text;
     return path.string();
   }
-  // A small config over the repository's primitives; `extra` is spliced into the JSON object.
+  // A small config over the repository's primitives; `extra` members replace its own.
   std::string SmallConfig(const std::string& name, const std::string& extra = "") {
-    return Write(name, std::string(R"({"name": "cli_small", "dataset": ")") + EVALRUN_SOURCE_DIR +
-                           R"(/datasets/primitives49.json", "objects": ["sphere_red", "cube_blue"],
+    return Write(
+        name,
+        WithMembers(std::string(R"({"name": "cli_small", "dataset": ")") + EVALRUN_SOURCE_DIR +
+                        R"(/datasets/primitives49.json", "objects": ["sphere_red", "cube_blue"],
                  "train": {"sampler": "grid", "azimuth_step_deg": 90, "elevation_count": 2},
-                 "test": {"sampler": "random", "count": 3})" +
-                           extra + "}");
+                 "test": {"sampler": "random", "count": 3}})",
+                    extra));
   }
   fs::path folder_;
 };
@@ -189,6 +193,15 @@ TEST_F(CliTest, RenderWritesTheViewFiles) {
   EXPECT_EQ(view["object"], "sphere_red");
   // The object origin sits 0.6 m in front of the camera.
   EXPECT_NEAR(view["cam_from_model"][11].get<double>(), 0.6, 1e-9);
+
+  // --set without a config sets the camera (and the other view settings) alone.
+  const fs::path small = folder_ / "small";
+  const Result set = Run(std::string("render --dataset ") + EVALRUN_SOURCE_DIR +
+                         "/datasets/primitives49.json --object sphere_red --set camera.width=64 "
+                         "--set camera.height=48 --set camera.cx=31.5 --set camera.cy=23.5 --out " +
+                         small.string());
+  ASSERT_EQ(set.exit_code, 0) << set.err;
+  EXPECT_EQ(nlohmann::json::parse(Slurp(small / "view.json"))["width"], 64);
 }
 
 TEST_F(CliTest, ListOptionsDocumentsEveryKey) {

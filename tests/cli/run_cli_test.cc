@@ -6,6 +6,8 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -23,6 +25,8 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include "test_config.h"
 
 extern char** environ;
 
@@ -128,6 +132,14 @@ std::vector<std::vector<std::string>> WithoutTimes(const std::vector<std::vector
   return out;
 }
 
+// Each line of a CSV without its last cell (a BOP results file's time: measured, not a result).
+std::string WithoutLastColumn(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string line, out;
+  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
 void ExpectSameTrials(const fs::path& a, const fs::path& b) {
   const auto ta = ParseCsv(Slurp(a)), tb = ParseCsv(Slurp(b));
   ASSERT_FALSE(ta.empty()) << a;
@@ -226,16 +238,16 @@ class RunCliTest : public ::testing::Test {
     return path.string();
   }
   static std::string ConfigText(const std::string& extra = "") {
-    return std::string(R"({"name": "run_small", "dataset": ")") + EVALRUN_SOURCE_DIR +
-           R"(/datasets/quickstart.json",
+    return WithMembers(std::string(R"({"name": "run_small", "dataset": ")") + EVALRUN_SOURCE_DIR +
+                           R"(/datasets/quickstart.json",
  "objects": ["sphere_red", "cube_green", "cylinder_yellow", "cone_orange"],
  "train": {"sampler": "grid", "azimuth_step_deg": 60, "elevation_count": 3,
            "elevation_step_deg": 20},
  "test": {"sampler": "random", "count": 4, "elevation_deg": [10, 60], "roll_deg": [-15, 15],
           "distance_range": [0.6, 0.9]},
  "descriptors": [{"type": "esf"}, {"type": "grsd"}],
- "sweep": [{"key": "perturb.depth_noise.sigma_mm", "values": [0, 3]}])" +
-           extra + "}";
+ "sweep": [{"key": "perturb.depth_noise.sigma_mm", "values": [0, 3]}]})",
+                       extra);
   }
   // The small config in this test's folder.
   std::string Config(const std::string& extra = "", const std::string& name = "small.json") {
@@ -426,6 +438,37 @@ TEST_F(RunCliTest, ShardsMergeToTheUnshardedRun) {
   ASSERT_EQ(Run({"merge", b.string(), a.string(), "--out", m2.string(), "--quiet"}).exit_code, 0);
   EXPECT_EQ(Slurp(m / "trials.csv"), Slurp(m2 / "trials.csv"));
 
+  // The merge has the unsharded run's BOP results too.
+  ASSERT_TRUE(fs::exists(reference / "bop"));
+  size_t bop_files = 0;
+  for (const auto& file : fs::directory_iterator(reference / "bop")) {
+    ++bop_files;
+    EXPECT_EQ(WithoutLastColumn(Slurp(file.path())),
+              WithoutLastColumn(Slurp(m / "bop" / file.path().filename())))
+        << file.path();
+  }
+  EXPECT_GT(bop_files, 0u);
+
+  // A shard whose trials.csv lost its last row.
+  const fs::path cut = folder_ / "cut";
+  fs::copy(b, cut, fs::copy_options::recursive);
+  std::string trials = Slurp(cut / "trials.csv");
+  trials.erase(trials.rfind('\n', trials.size() - 2) + 1);
+  std::ofstream(cut / "trials.csv", std::ios::trunc) << trials;
+  const Result incomplete =
+      Run({"merge", a.string(), cut.string(), "--out", (folder_ / "w").string()});
+  ExpectOneLineError(incomplete, "cut/trials.csv: expected 32 rows");
+  EXPECT_FALSE(fs::exists(folder_ / "w" / "trials.csv"));
+
+  // A shard that read other objects (another machine's files).
+  const fs::path other = folder_ / "other";
+  fs::copy(b, other, fs::copy_options::recursive);
+  json other_manifest = LoadJson(other / "manifest.json");
+  other_manifest["inputs_hash"] = "0123456789abcdef";
+  std::ofstream(other / "manifest.json", std::ios::trunc) << other_manifest.dump(2);
+  ExpectOneLineError(Run({"merge", a.string(), other.string(), "--out", (folder_ / "v").string()}),
+                     "other/manifest.json: inputs_hash: expected");
+
   // A missing shard.
   const Result missing = Run({"merge", a.string(), "--out", (folder_ / "x").string()});
   ExpectOneLineError(missing, "2/2");
@@ -487,6 +530,13 @@ TEST_F(RunCliTest, CheckAgainstBaselines) {
   const Result missing_row = check("fewer", Write("fewer.json", fewer.dump(2)));
   EXPECT_EQ(missing_row.exit_code, 2) << missing_row.out << missing_row.err;
   EXPECT_NE(missing_row.err.find("fewer.json"), std::string::npos) << missing_row.err;
+  // Rows that do not correspond, and rates of the wrong type, are found before any work.
+  EXPECT_FALSE(fs::exists(folder_ / "fewer" / "trials.csv"));
+  json typed = LoadJson(baseline);
+  typed["rows"][3]["pose_success_rate"] = "high";
+  const Result wrong_type = check("typed", Write("typed.json", typed.dump(2)));
+  ExpectOneLineError(wrong_type, "typed.json: rows[3].pose_success_rate: expected a number");
+  EXPECT_FALSE(fs::exists(folder_ / "typed" / "trials.csv"));
 
   json more = LoadJson(baseline);
   json extra_row = more["rows"][0];
@@ -495,6 +545,7 @@ TEST_F(RunCliTest, CheckAgainstBaselines) {
   const Result extra = check("more", Write("more.json", more.dump(2)));
   EXPECT_EQ(extra.exit_code, 2) << extra.out << extra.err;
   EXPECT_NE(extra.err.find("vcsh"), std::string::npos) << extra.err;
+  EXPECT_FALSE(fs::exists(folder_ / "more" / "trials.csv"));
 
   // A missing baseline fails at once: nothing run, nothing written.
   const auto start = std::chrono::steady_clock::now();
@@ -879,6 +930,167 @@ TEST_F(RunCliTest, NamesCannotWriteOutsideTheResultsFolder) {
   const Result id = RunInto(Config(), out, {"--set", "dataset=" + dataset, "--set", "objects=[]"});
   ExpectOneLineError(id, "objects[0].id");
   unchanged();
+  EXPECT_FALSE(fs::exists(out / "trials.csv"));
+}
+
+// ---- 9. hostile input ---------------------------------------------------------------------
+
+// Every one of these is a one-line error with exit 2 that writes nothing: not a crash (exit 3
+// or a signal), not a hang, not an exhausted machine.
+TEST_F(RunCliTest, HostileInputIsAOneLineErrorThatWritesNothing) {
+  const fs::path out = folder_ / "out";
+  auto refused = [&](const Result& r, const std::string& fragment) {
+    ExpectOneLineError(r, fragment);
+    EXPECT_FALSE(fs::exists(out / "trials.csv"));
+    EXPECT_FALSE(fs::exists(out / "journal.jsonl"));
+  };
+  const std::string config = Config();
+  auto with = [&](const std::string& name, const std::string& extra) {
+    return RunInto(Config(extra, name), out);
+  };
+  // Parsing: bombs, overflow, duplicate keys, a pipe.
+  std::string bomb = "a0: &a0 [x, x, x, x, x, x, x, x, x]\n";
+  for (int level = 1; level <= 9; ++level) {
+    bomb += "a" + std::to_string(level) + ": &a" + std::to_string(level) + " [";
+    for (int i = 0; i < 9; ++i) bomb += (i ? ", *a" : "*a") + std::to_string(level - 1);
+    bomb += "]\n";
+  }
+  refused(RunInto(Write("bomb.yaml", bomb), out), "bomb.yaml: expected at most 1000000 values");
+  const std::string deep = std::string(30000, '[') + std::string(30000, ']');
+  refused(RunInto(Write("deep.json", "{\"x\": " + deep + "}"), out), "levels of nesting");
+  refused(RunInto(config, out, {"--set", "perturb=" + deep}), "--set perturb");
+  refused(RunInto(Write("big.json", "{\"seed\": 1e999}"), out), "big.json: number overflow");
+  refused(RunInto(config, out, {"--set", "seed=1e999"}), "--set seed: number overflow");
+  refused(RunInto(config, out, {"--set", "descriptors[99999999999999999999].x=1"}),
+          "item 99999999999999999999 is out of range");
+  std::string dup = ConfigText();
+  dup.insert(dup.rfind('}'), R"(, "seed": 1, "seed": 2)");
+  refused(RunInto(Write("dup.json", dup), out), "the top level: duplicate key 'seed'");
+  const std::string fifo = (folder_ / "pipe.json").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  refused(RunInto(fifo, out), "pipe.json: expected a regular file");
+  // The command line.
+  refused(RunInto(config, out, {"--threads", "100000"}), "--threads: expected 0..");
+  const Result abc = RunInto(config, out, {"--threads", "abc"});
+  refused(abc, "error: command line: ");
+  EXPECT_EQ(abc.err.rfind("error: ", 0), 0u) << abc.err;
+  // Sweeps: keys read once per run, repeated values, plans above the limits.
+  for (const char* key : {"seed", "dataset", "name", "camera.width", "descriptors[0].type"}) {
+    const Result r =
+        with(std::string("fixed_") + key + ".json",
+             std::string(R"(, "sweep": [{"key": ")") + key + R"(", "values": [1, 2]}])");
+    refused(r, "sweep[0].key: expected a key that can vary per condition");
+    EXPECT_NE(r.err.find(key), std::string::npos) << r.err;
+  }
+  refused(with("repeat.json",
+               R"(, "sweep": [{"key": "perturb.depth_noise.sigma_mm", "values": [0, 2, 2.0]}])"),
+          "sweep[0].values[2]: expected distinct values, found 2.0 twice");
+  refused(RunInto(config, out, {"--set", "limits.max_conditions=1"}), "limits.max_conditions = 1");
+  const Result trials = RunInto(config, out, {"--set", "limits.max_trials=10"});
+  refused(trials,
+          "limits.max_trials: expected a plan of at most 10 trials, found 32 (16 test "
+          "cases x 2 rows) in the first 1 of 2 conditions");
+  refused(RunInto(config, out, {"--set", "camera.width=16384", "--set", "camera.height=16384"}),
+          "camera: expected at most limits.max_camera_pixels");
+  // render
+  const Result nan = Run({"render", "--dataset", EVALRUN_SOURCE_DIR "/datasets/quickstart.json",
+                          "--object", "sphere_red", "--azimuth", "nan", "--out", out.string()});
+  refused(nan, "--azimuth: expected a finite number");
+  EXPECT_FALSE(fs::exists(out / "rgb.png"));
+}
+
+// A run takes the results folder for itself: a second one into it is refused, naming the
+// holder, until the first is done.
+TEST_F(RunCliTest, ASecondRunIntoABusyFolderIsRefused) {
+  const fs::path out = folder_ / "out";
+  fs::create_directories(out);
+  const int fd = ::open((out / ".evalrun.lock").c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  const std::string holder = "pid 4242 on testhost\n";
+  ASSERT_EQ(::write(fd, holder.data(), holder.size()), static_cast<ssize_t>(holder.size()));
+  const std::string config = Config();
+  const Result busy = RunInto(config, out, {"--set", "test.count=1"});
+  ExpectOneLineError(busy, "another evalrun is writing this folder (pid 4242 on testhost)");
+  EXPECT_FALSE(fs::exists(out / "trials.csv"));
+  ::close(fd);  // the first run ends
+  const Result after = RunInto(config, out, {"--set", "test.count=1"});
+  EXPECT_EQ(after.exit_code, 0) << after.err;
+  EXPECT_TRUE(fs::exists(out / "trials.csv"));
+}
+
+// --resume continues only the run the journal names: same config and same inputs (the
+// objects' contents); and never replaces a finished run of another config.
+TEST_F(RunCliTest, ResumeRefusesChangedInputsAndAnotherConfigsRun) {
+  const std::string manifest_text = R"({"name": "one", "objects": [
+      {"id": "sphere_red", "shape": "sphere", "radius": 0.05, "color": [255, 0, 0]},
+      {"id": "cube_green", "shape": "box", "extent": [0.08, 0.08, 0.08], "color": [0, 255, 0]}]})";
+  const std::string dataset = Write("one.json", manifest_text);
+  const std::string config =
+      Config(R"(, "dataset": ")" + dataset + R"(", "objects": [], "test": {"count": 1})", "c.json");
+  const fs::path done = folder_ / "done";
+  ASSERT_EQ(RunInto(config, done).exit_code, 0);
+  const json manifest = LoadJson(done / "manifest.json");
+  ASSERT_TRUE(manifest.contains("inputs_hash"));
+  const json header{{"config_hash", manifest["config_hash"]},
+                    {"inputs_hash", manifest["inputs_hash"]},
+                    {"shard", "1/1"},
+                    {"test_cases", manifest["test_cases_total"]}};
+  auto unfinished = [&](const std::string& name) {
+    const fs::path folder = folder_ / name;
+    fs::create_directories(folder);
+    std::ofstream(folder / "journal.jsonl") << header.dump() << "\n";
+    return folder;
+  };
+  const fs::path same = unfinished("same");
+  const Result resumed = RunInto(config, same, {"--resume"});
+  EXPECT_EQ(resumed.exit_code, 0) << resumed.err;
+  ExpectSameTrials(done / "trials.csv", same / "trials.csv");
+
+  // The mesh changed (here: a colour) since the journal was begun.
+  Write("one.json",
+        std::string(manifest_text).replace(manifest_text.find("255, 0, 0"), 9, "250, 0, 0"));
+  const fs::path edited = unfinished("edited");
+  const Result changed = RunInto(config, edited, {"--resume"});
+  ExpectOneLineError(changed, "journal.jsonl: inputs_hash: expected");
+  EXPECT_EQ(Slurp(edited / "journal.jsonl"), header.dump() + "\n");
+  EXPECT_FALSE(fs::exists(edited / "trials.csv"));
+
+  // A finished folder of another config.
+  Write("one.json", manifest_text);
+  const std::string before = Slurp(done / "trials.csv");
+  const Result other = RunInto(config, done, {"--resume", "--set", "seed=3"});
+  ExpectOneLineError(other, "manifest.json: config_hash: expected");
+  EXPECT_EQ(Slurp(done / "trials.csv"), before);
+}
+
+// A full disk (here: a file-size limit) while appending the journal is bad luck, not a bug:
+// exit 2 naming the journal, and the test cases written before stay for --resume.
+TEST_F(RunCliTest, AJournalThatCannotGrowIsAnErrorThatKeepsItsLines) {
+  const std::string config = Config();
+  const fs::path out = folder_ / "out";
+  const std::string command = "ulimit -f 16; trap '' XFSZ; exec '" + Binary() + "' '" + config +
+                              "' --quiet --no-cache --threads 1 --out '" + out.string() + "'";
+  const fs::path err = folder_ / "full_err.txt";
+  std::vector<char*> argv;
+  std::string sh = "/bin/sh", flag = "-c", text = command;
+  argv = {sh.data(), flag.data(), text.data(), nullptr};
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  ASSERT_EQ(posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  Result full;
+  full.exit_code = Wait(pid);
+  full.err = Slurp(err);
+  ExpectOneLineError(full, "journal.jsonl: cannot append to the journal: File too large");
+  // Every complete line is a test case a resume keeps.
+  std::ifstream journal(out / "journal.jsonl");
+  std::string line;
+  size_t complete = 0;
+  while (std::getline(journal, line)) complete += !json::parse(line, nullptr, false).is_discarded();
+  EXPECT_GE(complete, 2u);  // the header and at least one test case
   EXPECT_FALSE(fs::exists(out / "trials.csv"));
 }
 

@@ -1,3 +1,5 @@
+#include <sys/stat.h>
+
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -138,6 +140,100 @@ TEST_F(ConfigTest, SyntaxErrorsNameFileAndLine) {
   EXPECT_NE(ErrorOf("bad.txt", "{}").find("expected a .json, .yaml or .yml file"),
             std::string::npos);
   EXPECT_NE(ErrorOf("dup.yaml", "width: 1\nwidth: 2\n").find("duplicate key"), std::string::npos);
+}
+
+// "Billion laughs": nine aliases, each nine of the one before, stand for 9^9 values.
+std::string YamlAliasBomb() {
+  std::string text = "a0: &a0 [x, x, x, x, x, x, x, x, x]\n";
+  for (int level = 1; level <= 9; ++level) {
+    const std::string prev = "*a" + std::to_string(level - 1);
+    text += "a" + std::to_string(level) + ": &a" + std::to_string(level) + " [";
+    for (int i = 0; i < 9; ++i) text += (i ? ", " : "") + prev;
+    text += "]\n";
+  }
+  return text;
+}
+
+TEST_F(ConfigTest, ExpansionAndNestingBombsAreRefused) {
+  EXPECT_NE(ErrorOf("bomb.yaml", YamlAliasBomb()).find("expected at most 1000000 values"),
+            std::string::npos);
+  const std::string deep(30000, '[');
+  const std::string json_error = ErrorOf("deep.json", "{\"values\": " + deep);
+  EXPECT_NE(json_error.find("deep.json: values[0]"), std::string::npos) << json_error;
+  EXPECT_NE(json_error.find("expected at most 64 levels of nesting"), std::string::npos);
+  const std::string yaml_error =
+      ErrorOf("deep.yaml", "values: " + deep + std::string(30000, ']') + "\n");
+  EXPECT_NE(yaml_error.find("deep.yaml: line 1"), std::string::npos) << yaml_error;
+  // 64 levels are fine, 65 are not.
+  const std::string levels_64 = "{\"a\": " + std::string(63, '[') + std::string(63, ']') + "}";
+  EXPECT_NO_THROW(LoadDocument(Write("ok.json", levels_64)));
+  EXPECT_THROW(LoadDocument(Write("no.json", "[" + levels_64 + "]")), InputError);
+
+  Document document = LoadDocument(Write("s.json", "{}"));
+  try {
+    ApplyOverride("values=" + deep + std::string(30000, ']'), &document);
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--set values: [0][0]"), std::string::npos) << e.what();
+  }
+  std::string long_key = "a";
+  for (int i = 0; i < 100; ++i) long_key += ".a";
+  EXPECT_THROW(ApplyOverride(long_key + "=1", &document), InputError);
+}
+
+TEST_F(ConfigTest, NumbersBeyondADoubleAreInputErrors) {
+  EXPECT_NE(ErrorOf("big.json", "{\"width\": 1e999}").find("big.json: number overflow"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("big.yaml", "width: 1e999\n").find("big.yaml: line 1: number out of range"),
+            std::string::npos);
+  Document document = LoadDocument(Write("s.json", "{\"items\": []}"));
+  EXPECT_THROW(ApplyOverride("width=1e999", &document), InputError);
+  try {
+    ApplyOverride("items[99999999999999999999].label=x", &document);
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("item 99999999999999999999 is out of range"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// Found by tests/fuzz: a string that is not UTF-8 cannot even be written into an error.
+TEST_F(ConfigTest, TextThatIsNotUtf8IsRefused) {
+  EXPECT_NE(ErrorOf("bytes.yaml", "inner:\n  label: \xeb\xeb\n")
+                .find("bytes.yaml: line 2: expected UTF-8"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("key.yaml", "\xeb: 1\n").find("expected UTF-8"), std::string::npos);
+  Document document = LoadDocument(Write("s.json", "{}"));
+  EXPECT_THROW(ApplyOverride("inner.label=\xeb\xeb", &document), InputError);
+  EXPECT_THROW(ApplyOverride("inner.\xeb=1", &document), InputError);
+  EXPECT_NE(ErrorOf("bytes.json", "{\"width\": \"\xeb\"}").find("bytes.json: "), std::string::npos);
+}
+
+TEST_F(ConfigTest, DuplicateJsonKeysAreRefusedWithTheirPath) {
+  EXPECT_NE(ErrorOf("d.json", R"({"inner": {"label": "a", "label": "b"}})")
+                .find("d.json: inner: duplicate key 'label'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("d.json", R"({"items": [{"label": "a"}, {"radius": 1, "radius": 2}]})")
+                .find("d.json: items[1]: duplicate key 'radius'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("d.json", R"({"width": 1, "width": 2})")
+                .find("d.json: the top level: duplicate key 'width'"),
+            std::string::npos);
+}
+
+TEST_F(ConfigTest, OnlyRegularFilesAreRead) {
+  const std::string fifo = (folder_ / "pipe.json").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  try {
+    LoadDocument(fifo);
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("pipe.json: expected a regular file"), std::string::npos)
+        << e.what();
+  }
+  std::filesystem::create_directories(folder_ / "folder.json");
+  EXPECT_THROW(LoadDocument((folder_ / "folder.json").string()), InputError);
 }
 
 TEST_F(ConfigTest, JsonCommentsAreAllowed) {

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include "dataset/catalog.h"
 #include "dataset/manifest.h"
@@ -84,10 +85,14 @@ class BopManifestTest : public ::testing::Test {
                          "{\"name\": \"t\", " + extra + "\"objects\": [" + objects + "]}");
   }
   // A models_info.json with one entry "1" for a 100 x 60 x 40 mm box, with `symmetry` keys.
+  // Object 1's entry with `symmetry_keys` added (or replacing its own: a key may appear once).
   void ModelsInfo(const std::string& symmetry_keys, const std::string& name = "models_info.json") {
-    folder_.Write(name, R"({"1": {"diameter": 123.3, "size_x": 100, "size_y": 60, "size_z": 40)" +
-                            std::string(symmetry_keys.empty() ? "" : ", ") + symmetry_keys +
-                            "}, \"2\": {}, \"3\": {}}");
+    nlohmann::json one = {{"diameter", 123.3}, {"size_x", 100}, {"size_y", 60}, {"size_z", 40}};
+    if (!symmetry_keys.empty()) one.update(nlohmann::json::parse("{" + symmetry_keys + "}"));
+    folder_.Write(
+        name,
+        nlohmann::json{{"1", one}, {"2", nlohmann::json::object()}, {"3", nlohmann::json::object()}}
+            .dump());
   }
   void Expect(const std::string& objects, std::initializer_list<std::string> parts,
               const std::string& extra = R"("bop_models_info": "models_info.json", )") {

@@ -106,7 +106,9 @@ TEST(PcdLoaderErrorTest, BrokenFiles) {
                    {"cut.pcd", "truncated"});
   // PCL 1.13 itself crashes on these; the loader checks the header first.
   ExpectInputError([&] { Load(folder.Write("garbage.pcd", "hello\n")); },
-                   {"garbage.pcd", "no DATA line"});
+                   {"garbage.pcd", "not a PCD file", "found 'hello'"});
+  ExpectInputError([&] { Load(folder.Write("nodata.pcd", "VERSION 0.7\n")); },
+                   {"nodata.pcd", "no DATA line"});
   ExpectInputError([&] { Load(folder.Write("empty.pcd", "")); }, {"empty.pcd", "not a PCD file"});
   const std::string header =
       "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 10\nHEIGHT 1\n"
@@ -121,6 +123,14 @@ TEST(PcdLoaderErrorTest, BrokenFiles) {
   mismatch.replace(mismatch.find("SIZE 4 4 4"), 10, "SIZE 4 4");
   ExpectInputError([&] { Load(folder.Write("mismatch.pcd", mismatch + std::string(120, '\0'))); },
                    {"mismatch.pcd", "SIZE, TYPE and COUNT"});
+  // Found by tests/fuzz: PCL reads "COUNTb" as COUNT and a repeated key past its arrays.
+  std::string prefixed = header;
+  prefixed.replace(prefixed.find("COUNT "), 6, "COUNTb ");
+  ExpectInputError([&] { Load(folder.Write("prefixed.pcd", prefixed + std::string(120, '\0'))); },
+                   {"prefixed.pcd", "line 5", "found 'COUNTb'"});
+  const std::string repeated = "VERSION 0.7\nFIELDS x y z rgb\n" + header.substr(12);
+  ExpectInputError([&] { Load(folder.Write("repeated.pcd", repeated + std::string(120, '\0'))); },
+                   {"repeated.pcd", "line 3", "expected FIELDS once"});
   std::string points = header;
   points.replace(points.find("POINTS 10"), 9, "POINTS 12");
   ExpectInputError([&] { Load(folder.Write("points.pcd", points + std::string(144, '\0'))); },
@@ -158,6 +168,22 @@ TEST(PointNeighbourhoodTest, MatchesBruteForceOnARandomCloud) {
   }
   std::nth_element(fourth.begin(), fourth.begin() + fourth.size() / 2, fourth.end());
   EXPECT_NEAR(stats.median_spacing, fourth[fourth.size() / 2], 1e-6);
+}
+
+// Found by tests/fuzz: one point far out along one axis made the grid's shells thousands of
+// cells deep, and its neighbour search ran for hours; now it looks at every point instead.
+TEST(PointNeighbourhoodTest, AFarOutlierIsSearchedByBruteForce) {
+  std::vector<Eigen::Vector3f> points;
+  for (int i = 0; i < 60; ++i)
+    for (int j = 0; j < 50; ++j) points.emplace_back(i * 0.02f, j * 0.02f, 0.0f);
+  points.emplace_back(1e4f, 0.5f, 0.0f);  // the cell grid spans 10 km along x
+  const PointNeighbourhoodStats stats = AnalysePointNeighbourhoods(points, 16);
+  ASSERT_EQ(stats.normals.size(), points.size());
+  // The grid points' normals are the plane's; spacing is the grid's 2 cm.
+  size_t vertical = 0;
+  for (size_t i = 0; i + 1 < points.size(); ++i) vertical += std::abs(stats.normals[i].z()) > 0.99f;
+  EXPECT_EQ(vertical, points.size() - 1);
+  EXPECT_NEAR(stats.median_spacing, 0.02, 1e-5);
 }
 
 }  // namespace

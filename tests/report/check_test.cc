@@ -128,7 +128,7 @@ TEST(LoadSummaryTest, ReadsAndRejectsWithTheFileName) {
   ExpectInputError([&] { LoadSummary(folder.Path("missing.json")); }, {"missing.json"});
   const std::string bad = folder.Path("bad.json");
   std::ofstream(bad) << "{\"rows\": [1, 2,]";
-  ExpectInputError([&] { LoadSummary(bad); }, {bad + ": expected JSON", "line 1"});
+  ExpectInputError([&] { LoadSummary(bad); }, {bad + ": parse error at line 1", "syntax error"});
   const std::string no_rows = folder.Path("no_rows.json");
   std::ofstream(no_rows) << "{\"experiment\": \"x\"}";
   ExpectInputError([&] { LoadSummary(no_rows); }, {no_rows + ": rows: expected an array"});

@@ -19,6 +19,7 @@
 #include "report/run_report.h"
 #include "runner/experiment.h"
 #include "runner/results.h"
+#include "test_config.h"
 #include "util/error.h"
 
 namespace evalrun {
@@ -46,13 +47,14 @@ class RunnerTest : public ::testing::Test {
     std::ofstream(path) << text;
     return path.string();
   }
-  // A config that LoadExperiment accepts without reading the dataset; `extra` is spliced in.
+  // A config that LoadExperiment accepts without reading the dataset; `extra` members replace
+  // its own.
   std::string Config(const std::string& name, const std::string& extra) {
-    return Write(name, std::string(R"({"name": "lib", "dataset": ")") + EVALRUN_SOURCE_DIR +
-                           R"(/datasets/quickstart.json",
+    return Write(name, WithMembers(std::string(R"({"name": "lib", "dataset": ")") +
+                                       EVALRUN_SOURCE_DIR + R"(/datasets/quickstart.json",
                  "objects": ["sphere_red", "cube_green"],
-                 "descriptors": [{"type": "esf"}, {"type": "grsd"}])" +
-                           extra + "}");
+                 "descriptors": [{"type": "esf"}, {"type": "grsd"}]})",
+                                   extra));
   }
   // LoadExperiment's error for Config(name, extra), or "(no error)".
   std::string LoadError(const std::string& name, const std::string& extra) {
