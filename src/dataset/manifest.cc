@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <map>
+#include <stdexcept>
 #include <utility>
 
 #include <fmt/format.h>
@@ -104,7 +105,13 @@ Symmetry ParseOwnForm(const json& value, double scale) {
     std::vector<Eigen::Vector3d> axes;
     for (size_t i = 0; i < list.size(); ++i)
       axes.push_back(ReadAxis(list[i], "symmetry.half_turns_about[" + std::to_string(i) + "]"));
-    for (const auto& r : Symmetry::HalfTurnsAbout(axes).rotations) AddIfNew(r, &rotations);
+    Symmetry half_turns;
+    try {
+      half_turns = Symmetry::HalfTurnsAbout(axes);
+    } catch (const std::invalid_argument& e) {
+      throw OptionError("symmetry.half_turns_about", e.what());
+    }
+    for (const auto& r : half_turns.rotations) AddIfNew(r, &rotations);
   }
   Symmetry symmetry;
   if (value.contains("continuous")) {

@@ -1,6 +1,7 @@
 #include "geometry/symmetry.h"
 
 #include <cmath>
+#include <stdexcept>
 
 #include <Eigen/Geometry>
 
@@ -14,7 +15,11 @@ void AddIfNew(std::vector<Eigen::Matrix3d>* rotations, const Eigen::Matrix3d& r)
   rotations->push_back(r);
 }
 
-// Closes a set of generators under multiplication (the groups here have at most 24 elements).
+// Closes a set of generators under multiplication. Finite rotation groups of objects are
+// small (a cube's has 24 elements; half turns about axes 180/n degrees apart give 2n); axes at
+// any other angle generate an infinite group, so the closure stops at this size.
+constexpr size_t kMaxGroupSize = 360;
+
 std::vector<Eigen::Matrix3d> GroupFrom(const std::vector<Eigen::Matrix3d>& generators) {
   std::vector<Eigen::Matrix3d> group{Eigen::Matrix3d::Identity()};
   bool grew = true;
@@ -32,6 +37,10 @@ std::vector<Eigen::Matrix3d> GroupFrom(const std::vector<Eigen::Matrix3d>& gener
         if (!contains(product)) {
           group.push_back(product);
           grew = true;
+          if (group.size() > kMaxGroupSize)
+            throw std::invalid_argument(
+                "expected rotations that form a finite group of at most 360 (half-turn axes "
+                "180/n degrees apart), found more");
         }
       }
   }

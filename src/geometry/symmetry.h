@@ -23,7 +23,8 @@ struct Symmetry {
   static Symmetry None() { return {}; }
   static Symmetry Continuous(const Eigen::Vector3d& axis);
   static Symmetry Sphere();
-  // The 180-degree turns about the given axes, and their products (a box: x, y, z).
+  // The 180-degree turns about the given axes, and their products (a box: x, y, z). Throws
+  // std::invalid_argument when they do not form a finite group (of at most 360 rotations).
   static Symmetry HalfTurnsAbout(const std::vector<Eigen::Vector3d>& axes);
   // All 24 rotations of the cube's rotation group except identity.
   static Symmetry Cube();

@@ -274,6 +274,11 @@ TEST_F(ManifestTest, SymmetryForms) {
   const Symmetry box = load(R"({"half_turns_about": [[1, 0, 0], [0, 1, 0]]})");
   EXPECT_EQ(box.kind, Symmetry::Kind::kDiscrete);
   EXPECT_EQ(box.rotations.size(), 3u);  // x, y and their product z
+  // Found by tests/fuzz: half turns about axes 50 degrees apart generate an infinite group
+  // (the closure ran for ever); 45 degrees gives the dihedral group of 8.
+  ExpectInputError([&] { load(R"({"half_turns_about": [[1, 0, 0], [0.6428, 0.7660, 0]]})"); },
+                   {"symmetry.half_turns_about", "finite group of at most 360"});
+  EXPECT_EQ(load(R"({"half_turns_about": [[1, 0, 0], [1, 1, 0]]})").rotations.size(), 7u);
   const Symmetry axis = load(R"({"continuous": [0, 2, 0], "origin": [1, 2, 3]})", 0.5);
   EXPECT_EQ(axis.kind, Symmetry::Kind::kContinuous);
   EXPECT_TRUE(axis.axis.isApprox(Eigen::Vector3d::UnitY()));
