@@ -174,7 +174,7 @@ int RunTrials(const RunArguments& args, const Experiment& experiment, const Cata
   manifest["wall_seconds"] = result.wall_seconds;
   manifest["cache_folder"] = settings.cache_folder;
   manifest["wall_clock_caps"] = caps;
-  manifest["inputs_hash"] = InputsHash(experiment, catalog);
+  manifest["inputs_hash"] = result.inputs_hash;
   WriteFileAtomic(folder + "/manifest.json", manifest.dump(2) + "\n");
   // Everything is written: the journal has done its job.
   std::filesystem::remove(folder + "/" + kJournalFile);

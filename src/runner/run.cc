@@ -248,13 +248,13 @@ std::vector<TrialRow> RunTestCase(const ConditionState& condition, const Prepare
 
 // The journal of this run and shard in `settings.out_folder` (none without one), with what
 // an earlier, killed run of it finished (only this shard's test cases).
-std::unique_ptr<Journal> OpenJournal(const Experiment& experiment, const Catalog& catalog,
+std::unique_ptr<Journal> OpenJournal(const Experiment& experiment, const std::string& inputs_hash,
                                      const Plan& plan, const RunSettings& settings,
                                      std::map<int64_t, std::vector<TrialRow>>* finished) {
   if (settings.out_folder.empty()) return nullptr;
   const nlohmann::json header{
       {"config_hash", experiment.hash},
-      {"inputs_hash", InputsHash(experiment, catalog)},
+      {"inputs_hash", inputs_hash},
       {"shard", fmt::format("{}/{}", settings.shard_index + 1, settings.shard_count)},
       {"test_cases", plan.cases.size()}};
   auto journal = std::make_unique<Journal>(
@@ -334,8 +334,9 @@ RunResult RunExperiment(const Experiment& experiment, const Catalog& catalog,
   result.test_cases = plan.mine.size();
   // The journal first: a journal of another run fails before any training.
   std::map<int64_t, std::vector<TrialRow>> finished;
+  result.inputs_hash = InputsHash(experiment, catalog);  // reads every scene file: once
   const std::unique_ptr<Journal> journal =
-      OpenJournal(experiment, catalog, plan, settings, &finished);
+      OpenJournal(experiment, result.inputs_hash, plan, settings, &finished);
   result.test_cases_resumed = finished.size();
   if (!finished.empty())
     Log(LogLevel::kInfo, "resuming: {} of {} test cases already done", finished.size(),

@@ -28,6 +28,7 @@ struct RunResult {
   size_t test_cases = 0;          // (condition, object, view) triples in this shard
   size_t test_cases_resumed = 0;  // of which the journal already held
   size_t test_cases_total = 0;    // in the whole plan (all shards)
+  std::string inputs_hash;        // InputsHash: what the journal checked
   int threads = 1;
   double wall_seconds = 0;
 };
