@@ -2,6 +2,8 @@
 // (datasets/spacebot.json) plus a look-alike: accuracy on noiseless renders, validation against
 // same-coloured clutter, determinism.
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -27,8 +29,12 @@ namespace {
 // tell from the battery; validation has to).
 const Catalog& Objects() {
   static const Catalog* catalog = [] {
+    // One file per process: ctest runs this binary's tests in parallel processes, and a
+    // shared name let one read the file while another was writing it.
     const std::string path =
-        (std::filesystem::temp_directory_path() / "evalrun_scaling_series_test.json").string();
+        (std::filesystem::temp_directory_path() /
+         ("evalrun_scaling_series_test_" + std::to_string(::getpid()) + ".json"))
+            .string();
     std::ofstream(path) << R"({"name": "ss_test", "tessellation": {"max_chord_error": 0.0001},
       "objects": [
         {"id": "battery", "shape": "box", "extent": [0.20, 0.04, 0.10], "color": [230, 190, 40],
