@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "dataset/image_size.h"
 #include "dataset/organized_scan.h"
 #include "util/error.h"
 #include "util/files.h"
@@ -16,6 +17,7 @@ namespace {
 
 cv::Mat Decode(const std::string& path, int flags) {
   const std::string bytes = ReadFile(path);  // the clear "cannot open" error
+  CheckImageBeforeDecoding(bytes, path);
   const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
   cv::Mat image;
   try {

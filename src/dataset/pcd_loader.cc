@@ -57,6 +57,34 @@ bool IsReal(const pcl::PCLPointField* field) {
          field->datatype == pcl::PCLPointField::FLOAT64;
 }
 
+// PCL 1.13 does not stop reading the header at DATA: it goes on while the lines after it are
+// empty, comments or begin with a header key (matched by prefix), so data that begins like
+// "COLUMNS ..." or "SIZE ..." is parsed as header lines and its arrays are read past their end
+// (a crash). Such a body is refused.
+void CheckBodyIsNotHeader(const std::string& path, const std::string& bytes, size_t body) {
+  static constexpr std::string_view kPclKeys[] = {"VERSION",   "FIELDS", "COLUMNS", "SIZE",
+                                                  "TYPE",      "COUNT",  "WIDTH",   "HEIGHT",
+                                                  "VIEWPOINT", "POINTS", "DATA"};
+  for (size_t at = body; at < bytes.size();) {
+    size_t end = bytes.find('\n', at);
+    if (end == std::string::npos) end = bytes.size();
+    std::string_view line(bytes.data() + at, end - at);
+    at = end + 1;
+    if (line.empty()) continue;  // PCL skips these before trimming
+    const size_t first = line.find_first_not_of(" \t\r\v\f");
+    if (first == std::string_view::npos) return;  // blank once trimmed: PCL stops here
+    line.remove_prefix(first);
+    if (line.front() == '#') continue;
+    for (const std::string_view key : kPclKeys)
+      if (line.substr(0, key.size()) == key)
+        throw InputError(fmt::format(
+            "{}: the data after the DATA line begins with '{}', which PCL would read as a header "
+            "line: expected the points right after DATA",
+            path, key));
+    return;
+  }
+}
+
 // PCL 1.13 crashes on some malformed headers (a file without FIELDS, for one), so the header
 // and the data size are checked here first, the way PCL will read them.
 void CheckPcdHeader(const std::string& path, const std::string& bytes) {
@@ -126,6 +154,7 @@ void CheckPcdHeader(const std::string& path, const std::string& bytes) {
       data = tokens.size() == 2 ? std::string(tokens[1]) : "?";
     }
   }
+  CheckBodyIsNotHeader(path, bytes, scanner.position());
   for (const char* axis : {"x", "y", "z"})
     if (std::find(fields.begin(), fields.end(), axis) == fields.end())
       fail("expected fields x, y, z in the header, found '" +

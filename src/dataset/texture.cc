@@ -9,33 +9,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "dataset/image_size.h"
 #include "util/error.h"
 #include "util/files.h"
 #include "util/hash.h"
 
 namespace evalrun {
-
-namespace {
-
-// Width and height from a PNG's IHDR chunk, or false for any other file.
-bool PngSize(const std::string& bytes, int* width, int* height) {
-  static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (bytes.size() < 24 || bytes.compare(0, 8, reinterpret_cast<const char*>(kSignature), 8) != 0 ||
-      bytes.compare(12, 4, "IHDR") != 0)
-    return false;
-  const auto big_endian = [&](size_t at) {
-    uint32_t v = 0;
-    for (size_t i = 0; i < 4; ++i) v = v << 8 | static_cast<unsigned char>(bytes[at + i]);
-    return v;
-  };
-  const uint32_t w = big_endian(16), h = big_endian(20);
-  if (w == 0 || h == 0 || w > (1u << 15) || h > (1u << 15)) return false;
-  *width = static_cast<int>(w);
-  *height = static_cast<int>(h);
-  return true;
-}
-
-}  // namespace
 
 Texture DecodeTexture(const std::string& bytes, const std::string& path_for_errors) {
   Texture texture;
@@ -44,8 +23,9 @@ Texture DecodeTexture(const std::string& bytes, const std::string& path_for_erro
                          const_cast<char*>(bytes.data()));
     // IMREAD_COLOR gives 8-bit BGR for grey, alpha and 16-bit files alike.
     const int flags = cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION;
-    int width = 0, height = 0;
-    if (PngSize(bytes, &width, &height)) {
+    const ImageSize size = CheckImageBeforeDecoding(bytes, path_for_errors);
+    if (size.format == ImageFormat::kPng) {
+      const int width = static_cast<int>(size.width), height = static_cast<int>(size.height);
       // Decoding straight into the texture's storage saves a second 50 MB buffer for a 4096^2
       // texture: ~130 ms of first-touch page faults on these VMs, and a copy.
       texture.rgb.resize(static_cast<size_t>(width) * height * 3);

@@ -47,8 +47,8 @@ constexpr double kMinFacing = 0.3;  // cosine between the normal and the ray to 
 }  // namespace
 
 DepthSupport DepthConsistency(const std::vector<float>& depth, const Intrinsics& intrinsics,
-                              const PoseModel& model, const Pose& cam_from_model,
-                              double tolerance) {
+                              const PoseModel& model, const Pose& cam_from_model, double tolerance,
+                              const std::function<bool(size_t pixel)>& in_region) {
   DepthSupport result;
   const size_t pixels = static_cast<size_t>(intrinsics.width) * intrinsics.height;
   if (depth.size() != pixels) return result;
@@ -75,12 +75,16 @@ DepthSupport DepthConsistency(const std::vector<float>& depth, const Intrinsics&
         }
         if (du == 0 && dv == 0 && observed > 0 && observed < x.z()) occluded = true;
       }
-    if (supported)
+    if (supported) {
       ++result.supported;
-    else if (occluded)
+      if (in_region &&
+          in_region(static_cast<size_t>(v) * intrinsics.width + static_cast<size_t>(u)))
+        ++result.supported_in_region;
+    } else if (occluded) {
       ++result.occluded;
-    else
+    } else {
       ++result.violated;
+    }
   }
   const size_t counted = result.supported + result.violated;
   if (counted > 0)

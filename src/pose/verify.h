@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <functional>
 #include <limits>
 #include <vector>
 
@@ -65,8 +66,20 @@ struct DepthSupport {
   double fraction = std::numeric_limits<double>::quiet_NaN();  // supported / (supported +
                                                                // violated); higher is better
   size_t supported = 0, violated = 0, occluded = 0;
+  size_t supported_in_region = 0;  // of `supported`, those inside DepthConsistency's region
+
+  // The share of the supported points inside the region, in [0, 1] (NaN with none supported):
+  // where the model is seen, is it seen as the object (its colour), or as another surface?
+  double region_coverage() const {
+    return supported == 0
+               ? std::numeric_limits<double>::quiet_NaN()
+               : static_cast<double>(supported_in_region) / static_cast<double>(supported);
+  }
 };
+// With `in_region` (of a pixel index y * width + x; e.g. "the pixel has the object's colour"),
+// also counts the supported points whose own pixel is in the region.
 DepthSupport DepthConsistency(const std::vector<float>& depth, const Intrinsics& intrinsics,
-                              const PoseModel& model, const Pose& cam_from_model, double tolerance);
+                              const PoseModel& model, const Pose& cam_from_model, double tolerance,
+                              const std::function<bool(size_t pixel)>& in_region = {});
 
 }  // namespace evalrun

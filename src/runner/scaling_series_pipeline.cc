@@ -40,6 +40,7 @@ void ScalingSeriesPipelineOptions::Check() const {
   CheckRange("min_points", min_points, 3, 1e8);
   CheckRange("min_depth_support", min_depth_support, 0, 1);
   CheckPositive("depth_tolerance_mm", depth_tolerance_mm);
+  CheckRange("min_colour_coverage", min_colour_coverage, 0, 1);
   segmentation.Check();
   refine.Check();
   validation.Check();
@@ -189,7 +190,10 @@ ScalingSeriesOutcome RunScalingSeriesPipeline(
     size_t true_object, uint64_t seed) {
   ScalingSeriesOutcome outcome;
   std::vector<size_t> classes;
-  if (options.known_object)
+  // Told no object (a scene without ground truth, or without the dataset's objects), it
+  // searches every class.
+  const bool known = options.known_object && true_object < models.colour.size();
+  if (known)
     classes.push_back(true_object);
   else
     for (size_t o = 0; o < models.colour.size(); ++o) classes.push_back(o);
@@ -222,8 +226,10 @@ ScalingSeriesOutcome RunScalingSeriesPipeline(
       const Verification& verification = fitted.verification;
       const DepthSupport support =
           DepthConsistency(view.depth, view.intrinsics, pose_models[object], refined.cam_from_model,
-                           options.depth_tolerance_mm * 1e-3);
+                           options.depth_tolerance_mm * 1e-3,
+                           [&](size_t pixel) { return segmentation.mask[pixel] != 0; });
       const double support_fraction = std::isnan(support.fraction) ? 0 : support.fraction;
+      const double coverage = support.region_coverage();
       const double score =
           verification.inlier_fraction * (options.min_depth_support > 0 ? support_fraction : 1.0);
       // The candidate the model explains best (ties: the larger, which comes first).
@@ -233,7 +239,8 @@ ScalingSeriesOutcome RunScalingSeriesPipeline(
         best.verification = verification;
         best.support = support;
         best.accepted = (!options.validation.enabled || verification.accepted) &&
-                        support_fraction >= options.min_depth_support;
+                        support_fraction >= options.min_depth_support &&
+                        !(coverage < options.min_colour_coverage);
         best.score = score;
         best.icp_iterations = refined.iterations;
         best.points = candidate.points.size();
@@ -253,21 +260,23 @@ ScalingSeriesOutcome RunScalingSeriesPipeline(
   if (outcome.ranked.empty()) {
     outcome.message = fmt::format(
         "no foreground component of at least {} depth points matches the colour model{}",
-        options.min_points, options.known_object ? "" : " of any class");
+        options.min_points, known ? "" : " of any class");
     return outcome;
   }
   const ClassResult& top = results.front();
   outcome.cam_from_model = top.cam_from_model;
   outcome.inlier_fraction = top.verification.inlier_fraction;
   outcome.depth_support = top.support.fraction;
+  outcome.colour_coverage = top.support.region_coverage();
   outcome.accepted = top.accepted;
   outcome.icp_iterations = top.icp_iterations;
   outcome.points = top.points;
   if (!outcome.accepted)
-    outcome.message =
-        fmt::format("validation: inlier fraction {:.3f} (min {}), depth support {:.3f} (min {})",
-                    outcome.inlier_fraction, options.validation.min_inlier_fraction,
-                    outcome.depth_support, options.min_depth_support);
+    outcome.message = fmt::format(
+        "validation: inlier fraction {:.3f} (min {}), depth support {:.3f} (min {}), "
+        "colour coverage {:.3f} (min {})",
+        outcome.inlier_fraction, options.validation.min_inlier_fraction, outcome.depth_support,
+        options.min_depth_support, outcome.colour_coverage, options.min_colour_coverage);
   return outcome;
 }
 
@@ -314,11 +323,6 @@ class ScalingSeriesPipeline : public Pipeline {
           "the scaling_series pipeline needs rendered views (test.sampler is \"surface\")");
       return outcome;
     }
-    if (input.true_object == TrialInput::kNoObject) {
-      outcome.Fail(
-          "the scaling_series pipeline searches for the scene's object: give its `object`");
-      return outcome;
-    }
     const ObjectModels& models = *context_.models;
     const ScalingSeriesOutcome found = RunScalingSeriesPipeline(
         options_, context_.descriptor_entry().pose.scaling_series, *models_, models.pose,
@@ -330,7 +334,13 @@ class ScalingSeriesPipeline : public Pipeline {
     for (size_t object : found.ranked) outcome.hypotheses.push_back({object, TrialRow::kNaN});
     outcome.cam_from_model = found.cam_from_model;
     if (!found.cam_from_model) {
-      outcome.Fail(found.message);
+      // In a capture, finding nothing of the object's colour is an answer: "not here".
+      if (input.scene) {
+        outcome.status = TrialStatus::kNotFound;
+        outcome.message = found.message;
+      } else {
+        outcome.Fail(found.message);
+      }
     } else if (!found.accepted) {
       outcome.status = TrialStatus::kRejected;
       outcome.message = found.message;

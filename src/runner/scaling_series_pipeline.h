@@ -45,6 +45,7 @@ struct ScalingSeriesPipelineOptions {
   int min_points = 30;
   double min_depth_support = 0.8;
   double depth_tolerance_mm = 20;
+  double min_colour_coverage = 0.25;
   ColourSegmentationOptions segmentation;
   RefineOptions refine = DefaultRefine();
   VerifyOptions validation = DefaultValidation();
@@ -64,6 +65,11 @@ struct ScalingSeriesPipelineOptions {
       "seen in the depth image (not floating in free space); 0: the paper's inlier test alone");
     v("depth_tolerance_mm", depth_tolerance_mm,
       "a model point is seen when the pixel's depth is within this of its own, millimetres");
+    v("min_colour_coverage", min_colour_coverage,
+      "validation also requires this share of the posed model's seen surface (the depth-"
+      "supported points) to lie in the class's colour foreground: a model fitted to a small "
+      "same-coloured patch of another surface (a can on a carton's blue label) is seen as that "
+      "surface, not as the object; 0: off");
     v("segmentation", segmentation, "colour model and foreground segmentation (section 2.1)");
     v("refine", refine, "ICP from the best particle (section 3.3)");
     v("validation", validation,
@@ -103,7 +109,8 @@ struct ScalingSeriesOutcome {
   std::vector<size_t> ranked;  // catalog indices, best first (empty: nothing found)
   std::optional<Pose> cam_from_model;
   double inlier_fraction = TrialRow::kNaN;
-  double depth_support = TrialRow::kNaN;  // DepthConsistency's fraction
+  double depth_support = TrialRow::kNaN;    // DepthConsistency's fraction
+  double colour_coverage = TrialRow::kNaN;  // DepthSupport::region_coverage
   bool accepted = false;
   int icp_iterations = 0;
   size_t points = 0;  // depth points of the chosen candidate
@@ -112,7 +119,7 @@ struct ScalingSeriesOutcome {
 };
 
 // One test view through the row. `true_object` is the test object's catalog index (used only
-// with known_object). Deterministic for a seed.
+// with known_object; TrialInput::kNoObject: every class is searched). Deterministic for a seed.
 ScalingSeriesOutcome RunScalingSeriesPipeline(
     const ScalingSeriesPipelineOptions& options, const ScalingSeriesOptions& search,
     const ScalingSeriesModels& models, const std::vector<PoseModel>& pose_models,

@@ -5,6 +5,9 @@
 
 #include <fmt/format.h>
 
+#include "runner/scene_source.h"
+#include "runner/scoring.h"
+
 namespace evalrun {
 namespace {
 
@@ -36,8 +39,12 @@ TrialRow Answer(const TrialRow& cluster_row, const TrialRow& scene_row, int clus
 
 }  // namespace
 
-TrialRow SelectSceneRow(const std::vector<TrialRow>& cluster_rows, const std::string& truth_object,
+TrialRow SelectSceneRow(const std::vector<TrialRow>& cluster_rows, const std::string& scene_object,
                         int truth_cluster, const TrialRow& scene_row) {
+  // Without the dataset's objects, the best verified detection of any object is the answer,
+  // and a false positive.
+  const bool absent = scene_object == kNoObjectInScene;
+  const std::string truth_object = absent ? "" : scene_object;
   int best = -1;
   bool any_rejected = false;
   for (size_t k = 0; k < cluster_rows.size(); ++k) {
@@ -112,6 +119,10 @@ TrialRow SelectSceneRow(const std::vector<TrialRow>& cluster_rows, const std::st
   row.t_feature_ms = feature;
   row.t_match_ms = match;
   row.t_pose_ms = pose;
+  if (absent && row.status != TrialStatus::kFailed) {
+    row = ScoreAbsence(row, best >= 0);
+    if (best >= 0) row.status = TrialStatus::kOk;  // a scored answer, not an unscored one
+  }
   return row;
 }
 

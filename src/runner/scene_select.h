@@ -17,9 +17,11 @@ namespace evalrun {
 //    cluster failed for one reason (a scene without colour for a colour descriptor), the row
 //    fails with it.
 //  - without one: the best verified detection of any object, status "unscored".
+//  - "none" (kNoObjectInScene, a scene without the dataset's objects): that detection is a
+//    false positive; without one the row is right ("not here", ScoreAbsence).
 // `scene_row` holds the scene's columns (trial, condition, view ...); the result keeps them and
 // takes the chosen cluster's answer. Pure.
-TrialRow SelectSceneRow(const std::vector<TrialRow>& cluster_rows, const std::string& truth_object,
+TrialRow SelectSceneRow(const std::vector<TrialRow>& cluster_rows, const std::string& scene_object,
                         int truth_cluster, const TrialRow& scene_row);
 
 }  // namespace evalrun

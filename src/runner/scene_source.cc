@@ -41,14 +41,18 @@ void SceneFileOptions::Check() const {
       throw OptionError(
           "cam_from_model",
           fmt::format("expected 16 values (4x4 row-major), found {}", cam_from_model.size()));
-    if (object.empty())
-      throw OptionError("cam_from_model", "expected `object` beside a ground-truth pose");
+    if (object.empty() || object == kNoObjectInScene)
+      throw OptionError("cam_from_model",
+                        "expected `object` (an object of the dataset) beside a ground-truth pose");
     const Pose pose = *TruthPose(*this);
     const Eigen::Matrix3d r = pose.rotation;
     if (!((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() < 1e-3 && r.determinant() > 0))
       throw OptionError("cam_from_model",
                         "expected a rigid transform (orthonormal rotation, determinant +1)");
   }
+  if (object == kNoObjectInScene && !object_pixel.empty())
+    throw OptionError("object_pixel",
+                      "expected none in a scene without the dataset's objects (object \"none\")");
   if (!object_pixel.empty() && object_pixel.size() != 2)
     throw OptionError("object_pixel",
                       fmt::format("expected [u, v], found {} values", object_pixel.size()));

@@ -22,6 +22,9 @@
 
 namespace evalrun {
 
+// scenes.files[].object of a scene without any of the dataset's objects: absence is scored.
+inline constexpr const char* kNoObjectInScene = "none";
+
 // One capture: an organized PCD, or a 16-bit depth PNG with its colour PNG and pinhole, and
 // what is known about it. Paths are relative to the config file.
 struct SceneFileOptions {
@@ -44,7 +47,8 @@ struct SceneFileOptions {
       "empty");
     v("object", object,
       "ground truth: id of the dataset object to find in the scene (empty: report the best "
-      "verified detection, unscored)");
+      "verified detection, unscored; \"none\": the scene holds none of the dataset's objects, "
+      "so any verified detection is a false positive and \"not here\" is right)");
     v("cam_from_model", cam_from_model,
       "ground truth pose of that object, 4x4 row-major (16 values), metres; empty: unknown "
       "(recognition is scored, the pose is not)");

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <vector>
 
+#include <fmt/format.h>
+
 namespace evalrun {
 
 TrialRow ScoreOutcome(TrialRow row, const TrialOutcome& outcome, const GroundTruth& truth,
@@ -33,6 +35,7 @@ TrialRow ScoreOutcome(TrialRow row, const TrialOutcome& outcome, const GroundTru
   row.message = outcome.message;
   const bool stands =
       outcome.status == TrialStatus::kOk || outcome.status == TrialStatus::kRefineFailed;
+  if (truth.absent && outcome.status != TrialStatus::kFailed) return ScoreAbsence(row, stands);
   if (!stands || truth.object == TrialInput::kNoObject) return row;
   const std::string& truth_id = catalog.objects[truth.object].id;
   if (!truth.cam_from_model) {
@@ -54,6 +57,32 @@ TrialRow ScoreOutcome(TrialRow row, const TrialOutcome& outcome, const GroundTru
     row.add_mm = score.errors->add_mm;
     row.adds_mm = score.errors->adds_mm;
   }
+  return row;
+}
+
+TrialRow ScoreAbsence(TrialRow row, bool detected) {
+  row.rot_err_deg = row.trans_err_mm = row.add_mm = row.adds_mm = row.yaw_err_deg = TrialRow::kNaN;
+  if (detected) {
+    row.rank = 0;
+    row.correct = false;
+    row.pose_ok = false;
+    row.message =
+        fmt::format("false positive: {} detected in a scene without the dataset's objects",
+                    row.predicted_object);
+    return row;
+  }
+  // A withdrawn detection is no answer: it stays in the message only.
+  std::string said = row.message;
+  if (!row.predicted_object.empty())
+    said = fmt::format("{} withdrawn{}{}", row.predicted_object, said.empty() ? "" : ": ", said);
+  row.predicted_object.clear();
+  row.est_pose.clear();
+  row.rank = 1;
+  row.correct = true;
+  row.pose_ok = true;
+  row.message = "not here: right, the scene holds none of the dataset's objects" +
+                (said.empty() ? std::string() : " (" + said + ")");
+  row.status = TrialStatus::kNotFound;
   return row;
 }
 

@@ -17,9 +17,18 @@ namespace evalrun {
 // the pipeline found. Outcomes that stand (ok, refine_failed) are scored against `truth`: the
 // rank of the true object, and with a true pose the pose errors and success (`thresholds`); a
 // true object without a pose scores the recognition alone, no true object nothing. Failed and
-// rejected outcomes keep what they found, unscored.
+// rejected outcomes keep what they found, unscored. In a scene without the dataset's objects
+// (truth.absent) a standing outcome is a false positive and a rejected or not_found one the
+// right answer (ScoreAbsence).
 TrialRow ScoreOutcome(TrialRow row, const TrialOutcome& outcome, const GroundTruth& truth,
                       const Catalog& catalog, const ObjectModels& models,
                       const SuccessThresholds& thresholds);
+
+// Scores a row of a scene that holds none of the dataset's objects (scenes.files[].object
+// "none"), where "not here" is the right answer. `detected`: a detection stands (the row's
+// predicted_object, at its cluster and pose). Then the row is a false positive: wrong, pose
+// failed. Otherwise it is right: correct, rank 1 and pose_ok (there is no pose to get wrong),
+// status not_found, what the pipeline said kept in the message. Pure.
+TrialRow ScoreAbsence(TrialRow row, bool detected);
 
 }  // namespace evalrun

@@ -184,6 +184,17 @@ class CaptureSource : public ConditionSource {
     for (size_t f = 0; f < files.size(); ++f) {
       size_t truth = TrialInput::kNoObject;
       if (!files[f].object.empty()) {
+        if (files[f].object == kNoObjectInScene) {
+          // A scene without the dataset's objects: its truth is that none is there.
+          if (std::any_of(catalog.objects.begin(), catalog.objects.end(),
+                          [](const ObjectModel& o) { return o.id == kNoObjectInScene; }))
+            throw InputError(fmt::format(
+                "{}: scenes.files[{}].object: \"none\" means a scene without the dataset's "
+                "objects, and the dataset has an object of that id: expected another id for it",
+                condition_.config_path, f));
+          plan.push_back({condition, truth, static_cast<int>(f), ViewPoint{}});
+          continue;
+        }
         const auto it = std::find_if(catalog.objects.begin(), catalog.objects.end(),
                                      [&](const ObjectModel& o) { return o.id == files[f].object; });
         if (it == catalog.objects.end())
@@ -232,7 +243,7 @@ PreparedCase CaptureSource::Prepare(const TestCase& test, int64_t trial, const C
   prepared.truth_cluster =
       TruthCluster(clusters, scene.view.intrinsics, file,
                    has_truth ? models.pose[test.object].points() : std::vector<Eigen::Vector3f>{});
-  prepared.truth = {test.object, TruthPose(file)};
+  prepared.truth = {test.object, TruthPose(file), file.object == kNoObjectInScene};
   const double cluster_ms = timer.ElapsedMs();
   Log(LogLevel::kInfo, "{}: pinhole {}; {} clusters{}{}", scene.path, scene.pinhole_note,
       clusters.clusters.size(), clusters.plane_found ? " after removing a plane" : "",

@@ -38,6 +38,9 @@ struct TestCase {
 struct GroundTruth {
   size_t object = TrialInput::kNoObject;  // catalog index
   std::optional<Pose> cam_from_model;     // none: the recognition is scored alone
+  // A capture that holds none of the dataset's objects (object "none"): `object` is kNoObject
+  // and "not here" is the right answer.
+  bool absent = false;
 };
 
 // An observation the pipelines run on, with its own columns (points, preprocessing time; a

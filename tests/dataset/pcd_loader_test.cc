@@ -131,6 +131,20 @@ TEST(PcdLoaderErrorTest, BrokenFiles) {
   const std::string repeated = "VERSION 0.7\nFIELDS x y z rgb\n" + header.substr(12);
   ExpectInputError([&] { Load(folder.Write("repeated.pcd", repeated + std::string(120, '\0'))); },
                    {"repeated.pcd", "line 3", "expected FIELDS once"});
+  // Found by tests/fuzz: PCL goes on reading header lines after DATA, so binary data that
+  // begins like one ("COLUMNS" is FIELDS to PCL) was parsed as a header and crashed it.
+  for (const char* body : {"COLUMNS x y z rgb", "\n\n  SIZE 4 4", "#\nWIDTH 99"}) {
+    const std::string data = body + std::string(120, '\0');
+    ExpectInputError([&] { Load(folder.Write("header_data.pcd", header + data)); },
+                     {"header_data.pcd", "begins with '", "expected the points right after DATA"});
+  }
+  // The check looks at the first line after DATA only: header words later in the data are data.
+  std::string grid;
+  for (int i = 0; i < 10; ++i) {
+    const float xyz[3] = {0.01f * (i % 4), 0.01f * (i / 4), 1.0f};
+    grid.append(reinterpret_cast<const char*>(xyz), sizeof(xyz));
+  }
+  EXPECT_EQ(Load(folder.Write("grid.pcd", header + grid + "\nCOLUMNS\n")).vertex_count(), 10u);
   std::string points = header;
   points.replace(points.find("POINTS 10"), 9, "POINTS 12");
   ExpectInputError([&] { Load(folder.Write("points.pcd", points + std::string(144, '\0'))); },

@@ -14,6 +14,7 @@
 #include "runner/run.h"
 #include "runner/scene_select.h"
 #include "runner/scene_source.h"
+#include "runner/scoring.h"
 
 namespace evalrun {
 namespace {
@@ -208,6 +209,99 @@ TEST(SceneSelectTest, NotFoundRejectedAndUnscored) {
   EXPECT_EQ(unscored.status, TrialStatus::kUnscored);
   EXPECT_EQ(unscored.predicted_object, "lid");
   EXPECT_EQ(SelectSceneRow({}, "milk", -1, scene).status, TrialStatus::kNotFound);
+}
+
+TEST(SceneSelectTest, AbsenceIsScored) {
+  TrialRow scene;
+  scene.object = kNoObjectInScene;
+  // A verified detection of any object is a false positive.
+  const TrialRow false_positive = SelectSceneRow(
+      {ClusterRow("cup", 0.6, "ok"), ClusterRow("lid", 0.8, "ok")}, kNoObjectInScene, -1, scene);
+  EXPECT_EQ(false_positive.status, TrialStatus::kOk);
+  EXPECT_EQ(false_positive.predicted_object, "lid");
+  EXPECT_FALSE(false_positive.correct);
+  EXPECT_FALSE(false_positive.Score().correct);
+  EXPECT_NE(false_positive.message.find("false positive: lid"), std::string::npos);
+  // Only withdrawn detections (or no cluster at all): "not here" is right.
+  for (const std::vector<TrialRow>& clusters :
+       {std::vector<TrialRow>{ClusterRow("cup", 0.3, "rejected")}, std::vector<TrialRow>{}}) {
+    const TrialRow right = SelectSceneRow(clusters, kNoObjectInScene, -1, scene);
+    EXPECT_EQ(right.status, TrialStatus::kNotFound) << right.message;
+    EXPECT_TRUE(right.correct);
+    EXPECT_TRUE(right.pose_ok);
+    EXPECT_EQ(right.rank, 1);
+    EXPECT_TRUE(right.predicted_object.empty());
+    const TrialScore score = right.Score();
+    EXPECT_TRUE(score.correct && score.pose_ok && !score.failed);
+    EXPECT_NE(right.message.find("not here: right"), std::string::npos) << right.message;
+  }
+  // A failure is still a failure.
+  TrialRow failed = ClusterRow("", TrialRow::kNaN, "failed");
+  failed.message = "no colour";
+  EXPECT_EQ(SelectSceneRow({failed}, kNoObjectInScene, -1, scene).status, TrialStatus::kFailed);
+  // The whole-image pipelines' outcomes are scored the same way.
+  EXPECT_FALSE(ScoreAbsence(ClusterRow("cup", 0.9, "ok"), true).correct);
+  EXPECT_TRUE(ScoreAbsence(ClusterRow("cup", 0.9, "rejected"), false).correct);
+}
+
+// Issue 19 defect 13, on PCL's real Kinect scene (a carton, a detergent jug, a bleach jug): told
+// to find the blue master_chef_can, which is not there, Scaling Series fitted it to the carton's
+// blue label (inlier fraction 1.0, depth support 0.83: where the can is seen it is the carton's
+// white face) and said "ok". Its colour coverage (0.15-0.17; correct poses measured 0.30-1.00) now
+// rejects that. And a scene without any of the dataset's objects (object "none") scores absence:
+// "not here" is right, a detection wrong.
+TEST(SceneRunTest, AnAbsentObjectIsNotFoundAndAbsenceIsScored) {
+  TempFolder folder;
+  const std::string config = folder.path() + "/absent.json";
+  const auto write = [&](const std::string& dataset, const std::string& object,
+                         const std::string& descriptors) {
+    std::ofstream(config) << R"({"name": "absent", "dataset": ")" << EVALRUN_SOURCE_DIR
+                          << "/datasets/" << dataset << R"(",
+      "train": {"sampler": "fibonacci", "count": 40, "distance": 0.8},
+      "scenes": {"max_depth_m": 1.6, "files": [{"file": ")"
+                          << kData + kScene << R"(", "object": ")" << object << R"("}]},
+      "descriptors": )" << descriptors
+                          << R"(,
+      "verify": {"inlier_distance_mm": 10, "min_inlier_fraction": 0.5}})";
+  };
+  const auto run = [&] {
+    const Experiment experiment = LoadExperiment(config, {});
+    const Catalog catalog = LoadCatalog(experiment.dataset_path, experiment.options.objects);
+    RunSettings settings;
+    settings.threads = 2;
+    settings.progress = false;
+    std::vector<TrialRow> rows;
+    for (TrialRow& row : RunExperiment(experiment, catalog, settings).rows)
+      if (!row.detection) rows.push_back(std::move(row));
+    return rows;
+  };
+  write("real_milk.json", "master_chef_can",
+        R"([{"type": "scaling_series"},
+            {"type": "scaling_series", "label": "ss-nocoverage", "min_colour_coverage": 0}])");
+  std::vector<TrialRow> rows = run();
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].status, TrialStatus::kRejected) << rows[0].message;
+  EXPECT_NE(rows[0].message.find("colour coverage 0.1"), std::string::npos) << rows[0].message;
+  EXPECT_FALSE(rows[0].correct);
+  // The defect as it was: without the coverage test the can "is" on the carton.
+  EXPECT_EQ(rows[1].status, TrialStatus::kOk) << rows[1].message;
+  EXPECT_EQ(rows[1].predicted_object, "master_chef_can");
+  EXPECT_GT(rows[1].inlier_fraction, 0.95);
+
+  // None of the YCB objects is in the scene: Scaling Series searches every class and finds
+  // none; a "none" scene refuses a ground-truth pose.
+  write("ycb.json", "none", R"([{"type": "scaling_series"}])");
+  rows = run();
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].object, "none");
+  EXPECT_EQ(rows[0].status, TrialStatus::kNotFound) << rows[0].message;
+  EXPECT_TRUE(rows[0].correct) << rows[0].message;
+  EXPECT_NE(rows[0].message.find("not here: right"), std::string::npos) << rows[0].message;
+  SceneFileOptions posed;
+  posed.file = "x.pcd";
+  posed.object = kNoObjectInScene;
+  posed.cam_from_model = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 1, 0, 0, 0, 1};
+  EXPECT_THROW(posed.Check(), OptionError);
 }
 
 // The real scene end to end through RunExperiment: two pipelines, three scenes (the real
