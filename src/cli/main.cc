@@ -208,9 +208,7 @@ void CheckWorkerMemory(const Intrinsics& camera, int threads) {
 // silently replaced.
 void CheckResumeTarget(const std::string& folder, const Experiment& experiment) {
   const std::string manifest_path = folder + "/manifest.json";
-  if (std::filesystem::exists(folder + "/" + kJournalFile) ||
-      !std::filesystem::exists(manifest_path))
-    return;
+  if (FileExists(folder + "/" + kJournalFile) || !FileExists(manifest_path)) return;
   const nlohmann::json manifest = nlohmann::json::parse(ReadFile(manifest_path), nullptr, false);
   const bool ours = manifest.is_object() && manifest.contains("config_hash") &&
                     manifest["config_hash"] == experiment.hash;
@@ -332,8 +330,7 @@ int Render(const RenderArguments& args) {
 
 // A results folder or a summary.json (a committed baseline, say).
 std::string SummaryPath(const std::string& folder_or_file) {
-  return std::filesystem::is_directory(folder_or_file) ? folder_or_file + "/summary.json"
-                                                       : folder_or_file;
+  return IsFolder(folder_or_file) ? folder_or_file + "/summary.json" : folder_or_file;
 }
 
 int Report(const std::vector<std::string>& runs, bool compare, const std::string& format,
@@ -349,7 +346,7 @@ int Report(const std::vector<std::string>& runs, bool compare, const std::string
     CheckSummaryShape(summaries.back(), SummaryPath(run));
     if (by_object) {
       // Per object needs the trials: regroup them with the object as the last axis.
-      if (!std::filesystem::is_directory(run))
+      if (!IsFolder(run))
         throw InputError(run +
                          ": --by-object: expected a results folder (with trials.csv), "
                          "found a file");
@@ -442,7 +439,7 @@ int Merge(const std::vector<std::string>& folders, const std::string& out, bool 
       if (plan.train[t].views == 0) plan.train[t] = shard_plan.train[t];
     std::vector<TrialRow> shard_rows = ReadTrialsCsv(folders[i] + "/trials.csv", plan.sweep);
     const std::string detections_path = folders[i] + "/" + kDetectionsFile;
-    if (std::filesystem::exists(detections_path))
+    if (FileExists(detections_path))
       for (TrialRow& row : ReadTrialsCsv(detections_path, plan.sweep)) {
         row.detection = true;
         shard_rows.push_back(std::move(row));
@@ -453,8 +450,7 @@ int Merge(const std::vector<std::string>& folders, const std::string& out, bool 
       throw InputError(fmt::format(
           "{}/trials.csv: expected {} rows{} (the trials its manifest.json counts), found {}: "
           "the shard's files are incomplete",
-          folders[i], recorded.dump(),
-          std::filesystem::exists(detections_path) ? " with detections.csv" : "",
+          folders[i], recorded.dump(), FileExists(detections_path) ? " with detections.csv" : "",
           shard_rows.size()));
     rows.insert(rows.end(), std::make_move_iterator(shard_rows.begin()),
                 std::make_move_iterator(shard_rows.end()));

@@ -327,8 +327,7 @@ Document LoadWithExtends(const std::string& path, std::set<std::string>* loading
     if (!extends->is_string())
       throw InputError(path + ": extends: expected a file name (string), found " + extends->dump());
     const std::string base_path = ResolvePath(ParentFolder(path), extends->get<std::string>());
-    if (!std::filesystem::exists(base_path))
-      throw InputError(path + ": extends: no such file " + base_path);
+    if (!FileExists(base_path)) throw InputError(path + ": extends: no such file " + base_path);
     Document base = LoadWithExtends(base_path, loading);
     root.erase(extends);
     document.root = std::move(base.root);

@@ -1,6 +1,5 @@
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <map>
 #include <set>
 #include <string>
@@ -272,7 +271,7 @@ class ObjReader {
     // One name that may contain blanks, or several blank-separated names.
     std::vector<std::string> files;
     const std::string whole = ResolvePath(ParentFolder(path_), std::string(names));
-    if (std::filesystem::exists(whole)) {
+    if (FileExists(whole)) {
       files.push_back(whole);
     } else {
       std::vector<std::string_view> tokens;

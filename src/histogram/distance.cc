@@ -101,15 +101,7 @@ std::string DistanceNameList() {
 }
 
 double HistogramIntersection(const float* a, const float* b, size_t n) {
-  // Eight independent partial sums: vectorisable without reassociating a single sum.
-  float partial[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-  size_t i = 0;
-  for (; i + 8 <= n; i += 8)
-    for (int j = 0; j < 8; ++j) partial[j] += std::min(a[i + j], b[i + j]);
-  double sum = 0;
-  for (; i < n; ++i) sum += std::min(a[i], b[i]);
-  for (float p : partial) sum += p;
-  return sum;
+  return histogram_internal::SumUnpadded<histogram_internal::MinMetric>(a, b, n);
 }
 
 double HistogramIntersection(const std::vector<float>& a, const std::vector<float>& b) {

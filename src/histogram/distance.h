@@ -54,8 +54,9 @@ float HellingerDistance(Bins a, Bins b);
 
 // The CCH paper's match value mu(a, b) = sum_i min(a_i, b_i) (Ekvall et al. 2003, eq. 1): higher
 // is better, 1 for identical normalised histograms. What the window search and the yaw vote
-// compare, summed in double from eight float partial sums; IntersectionDistance (1 - mu up to
-// rounding) is the searches' lane-blocked form of it, so a match reports exactly its value.
+// compare, summed by the distances' lane-blocked loop (kernels.h) with the term min(a_i, b_i);
+// IntersectionDistance is 1 - mu up to rounding (its terms are max(a_i - b_i, 0), non-negative
+// for early abandoning).
 double HistogramIntersection(const float* a, const float* b, size_t n);
 double HistogramIntersection(const std::vector<float>& a, const std::vector<float>& b);
 

@@ -95,6 +95,16 @@ struct IntersectionMetric {
   static float Finish(float sum, float offset) { return offset + sum; }
 };
 
+// Σ min(q, x): the CCH paper's match value µ (Ekvall et al. 2003, eq. 1), higher is better. Not a
+// distance of the registry (IntersectionMetric is, as 1 − µ with non-negative terms): the
+// window search and the yaw vote sum it in these lanes too, so one loop computes both.
+struct MinMetric {
+  static float Prepare(float q) { return q; }
+  static float Term(float q, float x) { return q < x ? q : x; }
+  static Float4 Term(Float4 q, Float4 x) { return q < x ? q : x; }
+  static float Finish(float sum, float /*offset*/) { return sum; }
+};
+
 // √(½ Σ (√q − √x)²); the query is prepared as √q once.
 struct HellingerMetric {
   static float Prepare(float q) { return std::sqrt(q); }
@@ -169,6 +179,22 @@ inline bool SumBlocksBounded(const float* q, const float* x, size_t blocks, floa
   }
   *sum = SumLanes(lanes);
   return true;
+}
+
+// Σ Term over n unpadded bins, exactly as over zero-padded blocks: whole blocks in place, the
+// tail copied into one zero-padded block (Term(0, 0) = 0).
+template <typename M>
+inline float SumUnpadded(const float* q, const float* x, size_t n) {
+  Lanes lanes = {};
+  const size_t whole = n / kLanes;
+  for (size_t b = 0; b < whole; ++b) AddBlock<M>(q + b * kLanes, x + b * kLanes, &lanes);
+  if (const size_t tail = n - whole * kLanes; tail > 0) {
+    float q_tail[kLanes] = {}, x_tail[kLanes] = {};
+    std::memcpy(q_tail, q + whole * kLanes, tail * sizeof(float));
+    std::memcpy(x_tail, x + whole * kLanes, tail * sizeof(float));
+    AddBlock<M>(q_tail, x_tail, &lanes);
+  }
+  return SumLanes(lanes);
 }
 
 // 1 − Σq over the padded query, summed like a distance (IntersectionMetric's offset).

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <map>
 #include <optional>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -19,7 +20,8 @@ namespace evalrun {
 namespace {
 
 struct FoundCase {
-  size_t condition = 0;
+  std::vector<nlohmann::json> values;  // of the sweep's axes
+  Experiment condition;                // the experiment with them applied
   TestCase test;
 };
 
@@ -30,11 +32,11 @@ FoundCase FindTestCase(const Experiment& experiment, const Catalog& catalog, lon
       SweepConditions(experiment.options.sweep);
   size_t offset = 0;
   for (size_t c = 0; c < conditions.size(); ++c) {
-    const Experiment condition = ApplyCondition(experiment, conditions[c]);
+    Experiment condition = ApplyCondition(experiment, conditions[c]);
     const std::vector<TestCase> cases =
         CreateTestSource(experiment, condition, conditions[c])->Plan(c, catalog);
     if (trial >= 0 && static_cast<size_t>(trial) < offset + cases.size())
-      return {c, cases[static_cast<size_t>(trial) - offset]};
+      return {conditions[c], std::move(condition), cases[static_cast<size_t>(trial) - offset]};
     offset += cases.size();
   }
   throw InputError(fmt::format("{}: trial: expected a trial of the run (0 to {}), found {}", folder,
@@ -52,16 +54,12 @@ ShowResult ShowTrial(const std::string& results_folder, long long trial,
   const Experiment experiment = ExperimentFromManifest(manifest, manifest_path);
   const Catalog catalog = LoadCatalog(experiment.dataset_path, experiment.options.objects);
   const FoundCase found = FindTestCase(experiment, catalog, trial, results_folder);
-  const Experiment condition =
-      ApplyCondition(experiment, SweepConditions(experiment.options.sweep)[found.condition]);
   ObjectModels models;
   for (const ObjectModel& object : catalog.objects)
     models.pose.emplace_back(object, static_cast<size_t>(experiment.options.pose.model_points),
                              DeriveSeed(experiment.options.seed, {"pose-model", object.id}));
   Workspace workspace;
-  const std::vector<nlohmann::json> values =
-      SweepConditions(experiment.options.sweep)[found.condition];
-  const PreparedCase prepared = CreateTestSource(experiment, condition, values)
+  const PreparedCase prepared = CreateTestSource(experiment, found.condition, found.values)
                                     ->Prepare(found.test, trial, catalog, models, &workspace);
   if (!prepared.failure.empty())
     throw InputError(fmt::format("{}: trial {}: {}", results_folder, trial, prepared.failure));

@@ -87,7 +87,7 @@ void DescriptorPipeline::RequestTraining(TrainingStore* store) const {
 }
 
 TrainInfo DescriptorPipeline::Train(TrainingStore* store) {
-  trained_ = store->Database(*context_.condition, entry());
+  trained_ = store->Database(entry());
   const MatcherOptions& options = entry().matcher;
   const std::string& key = trained_->key;
   // Built by the first row that needs it (its label seeds a randomised matcher).

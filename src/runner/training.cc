@@ -230,12 +230,15 @@ std::string TrainingKey(const Experiment& experiment, const Catalog& catalog,
 
 std::vector<TrainedDescriptor> TrainDescriptors(
     const Experiment& experiment, const Catalog& catalog,
-    const std::vector<const DescriptorEntry*>& descriptors, const TrainSettings& settings) {
+    const std::vector<const DescriptorEntry*>& descriptors, const TrainSettings& settings,
+    const std::vector<std::string>& keys) {
+  EVALRUN_CHECK(keys.empty() || keys.size() == descriptors.size(), "one key per descriptor");
   const ExperimentOptions& options = experiment.options;
   std::vector<TrainedDescriptor> trained(descriptors.size());
   std::vector<size_t> to_train;
   for (size_t d = 0; d < descriptors.size(); ++d) {
-    const std::string key = TrainingKey(experiment, catalog, *descriptors[d]);
+    const std::string key =
+        keys.empty() ? TrainingKey(experiment, catalog, *descriptors[d]) : keys[d];
     const std::string path = settings.cache_folder.empty()
                                  ? ""
                                  : fmt::format("{}/{}-{}.db", settings.cache_folder,

@@ -43,9 +43,11 @@ struct TrainSettings {
 // Trains `descriptors` (all with the same experiment's training settings): loads each from
 // the cache when its file is there and intact, renders and describes the training views once
 // for all the others, and stores them in the cache (atomically). A corrupt cache file is
-// reported and rebuilt. Deterministic for any thread count.
+// reported and rebuilt. Deterministic for any thread count. `keys[d]`, when given, is
+// descriptors[d]'s TrainingKey, already computed by the caller.
 std::vector<TrainedDescriptor> TrainDescriptors(
     const Experiment& experiment, const Catalog& catalog,
-    const std::vector<const DescriptorEntry*>& descriptors, const TrainSettings& settings);
+    const std::vector<const DescriptorEntry*>& descriptors, const TrainSettings& settings,
+    const std::vector<std::string>& keys = {});
 
 }  // namespace evalrun

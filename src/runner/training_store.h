@@ -36,13 +36,13 @@ class TrainingStore {
   TrainingStore(const Catalog& catalog, const TrainSettings& settings)
       : catalog_(catalog), settings_(settings) {}
 
-  // The database of `entry` under `condition`: Request it before TrainRequested, Database after.
+  // The database of `entry` under `condition`: Request it before TrainRequested, Database after
+  // (the entry, of the condition's Experiment, stands for both).
   void Request(const Experiment& condition, const DescriptorEntry& entry);
   // Trains (or loads from the disk cache) every requested database not in the store, in one
   // pass over `condition`'s training views.
   void TrainRequested(const Experiment& condition);
-  std::shared_ptr<const TrainedDescriptor> Database(const Experiment& condition,
-                                                    const DescriptorEntry& entry) const;
+  std::shared_ptr<const TrainedDescriptor> Database(const DescriptorEntry& entry) const;
 
   // The thing of `key`, built by `build` the first time it is asked for.
   template <class T>
@@ -61,6 +61,8 @@ class TrainingStore {
   TrainSettings settings_;
   std::map<std::string, std::shared_ptr<const TrainedDescriptor>> databases_;  // by TrainingKey
   std::vector<std::pair<const DescriptorEntry*, std::string>> requested_;      // with its key
+  // Each requested entry's TrainingKey, computed once (entries outlive the store's use).
+  std::map<const DescriptorEntry*, std::string> keys_;
   std::map<CacheKey, std::shared_ptr<const void>> shared_;
 };
 

@@ -80,6 +80,16 @@ std::string ReadFile(const std::string& path) {
   return content;
 }
 
+bool FileExists(const std::string& path) {
+  std::error_code error;
+  return fs::exists(path, error);
+}
+
+bool IsFolder(const std::string& path) {
+  std::error_code error;
+  return fs::is_directory(path, error);
+}
+
 std::string ParentFolder(const std::string& path) { return fs::path(path).parent_path().string(); }
 
 std::string PathInside(const std::string& folder, const std::string& relative) {

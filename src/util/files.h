@@ -13,6 +13,11 @@ void WriteFileAtomic(const std::string& path, std::string_view content);
 // Whole file as bytes; throws InputError naming the path when it cannot be read.
 std::string ReadFile(const std::string& path);
 
+// Whether `path` names something (FileExists) or a folder (IsFolder); false, never an exception,
+// when it cannot be asked (a name too long, a component that is not a folder, no permission).
+bool FileExists(const std::string& path);
+bool IsFolder(const std::string& path);
+
 // The folder part of a path ("" for a bare name) and a path resolved against a base folder
 // (absolute paths are kept as they are).
 std::string ParentFolder(const std::string& path);

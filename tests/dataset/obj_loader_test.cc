@@ -224,6 +224,10 @@ TEST(ObjLoaderErrorTest, MalformedLines) {
   expect("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 inf 1\nf 1//1 2//1 3//1\n", {"line 4", "normal 1"});
   expect("mtllib nowhere.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
          {"bad.obj", "line 1", "nowhere.mtl"});
+  // Found by tests/fuzz: a name longer than a file name may be (ENAMETOOLONG) made the
+  // existence test throw std::filesystem_error, which ended the program.
+  expect("mtllib " + std::string(300, 'm') + ".mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+         {"bad.obj", "line 1", "mtllib"});
   folder.Write("tex.mtl", "newmtl t\nmap_Kd ../textured_quad.png\n");
   expect("mtllib tex.mtl\nusemtl t\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
          {"line 6", "without texture coordinates"});
