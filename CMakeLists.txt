@@ -63,6 +63,14 @@ add_subdirectory(src)
 
 if(EVALRUN_FUZZ)
   add_subdirectory(tests/fuzz)
+  # The unit tests of the libraries that read user input, under the same sanitizers (the
+  # sanitizer stage runs them too): the instrumented libraries are built for the targets anyway.
+  enable_testing()
+  set(EVALRUN_TEST_FOLDERS util geometry config dataset)
+  add_subdirectory(tests)
+  # What scripts/fuzz builds: these tests and the fuzz targets, not the rest of src/.
+  get_property(unit_tests GLOBAL PROPERTY EVALRUN_UNIT_TESTS)
+  add_custom_target(sanitized_unit_tests DEPENDS ${unit_tests})
 elseif(EVALRUN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -18,6 +18,9 @@ function(evalrun_test name)
                                              EVALRUN_BINARY_DIR="${CMAKE_BINARY_DIR}")
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  if(label STREQUAL "unit")
+    set_property(GLOBAL APPEND PROPERTY EVALRUN_UNIT_TESTS ${name})
+  endif()
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
                        WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES TIMEOUT 300
                        LABELS ${label})
@@ -33,7 +36,12 @@ function(evalrun_benchmark name)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} evalrun_util benchmark::benchmark)
 endfunction()
 
-foreach(folder util geometry config dataset render perturb preprocess descriptors match pose metrics runner report cli integration bench)
+# All of them by default; the sanitizer build (EVALRUN_FUZZ) sets its own list.
+if(NOT DEFINED EVALRUN_TEST_FOLDERS)
+  set(EVALRUN_TEST_FOLDERS util geometry config dataset render perturb preprocess descriptors
+                           match pose metrics runner report cli integration bench)
+endif()
+foreach(folder ${EVALRUN_TEST_FOLDERS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/CMakeLists.txt)
     add_subdirectory(${folder})
   endif()
