@@ -296,7 +296,18 @@ void CheckColor(const std::vector<int>& color) {
       throw OptionError("color", fmt::format("expected values in 0..255, found {}", c));
 }
 
-// The dimensions of `shape` are positive, the others absent (ObjectEntry and ObjectPart).
+// Lengths and scales are bounded so that every product of them fits a float (the mesh's type):
+// beyond it a cast is undefined, and an inf poisons every bound after it.
+constexpr double kMaxLength = 1e6;
+
+void CheckLength(const std::string& key, double value) {
+  CheckPositive(key.c_str(), value);
+  if (value > kMaxLength)
+    throw OptionError(key, fmt::format("expected at most {:g}, found {:g}", kMaxLength, value));
+}
+
+// The dimensions of `shape` are positive (and at most kMaxLength), the others absent
+// (ObjectEntry and ObjectPart).
 template <typename T>
 void CheckDimensions(const T& s, const std::string& owner) {
   const std::vector<std::pair<const char*, double>> lengths = {{"radius", s.radius},
@@ -330,14 +341,13 @@ void CheckDimensions(const T& s, const std::string& owner) {
   };
   for (const auto& [key, value] : lengths) {
     if (uses(key)) {
-      CheckPositive(key, value);
+      CheckLength(key, value);
     } else if (value != 0) {
       throw OptionError(key, fmt::format("expected no {} for {}, found {}", key, owner, value));
     }
   }
   if (uses("extent")) {
-    for (int i = 0; i < 3; ++i)
-      CheckPositive(("extent[" + std::to_string(i) + "]").c_str(), s.extent[i]);
+    for (int i = 0; i < 3; ++i) CheckLength("extent[" + std::to_string(i) + "]", s.extent[i]);
   } else if (s.extent != Eigen::Vector3d::Zero()) {
     throw OptionError("extent", "expected no extent for " + owner + ", found one");
   }
@@ -360,6 +370,13 @@ void ObjectPart::Check() const {
     throw OptionError("shape", "expected the part's shape, found none");
   CheckDimensions(*this, "shape " + ToString(shape));
   CheckColor(color);
+  for (int i = 0; i < 3; ++i) {
+    if (!(std::abs(position[i]) <= kMaxLength))
+      throw OptionError("position", fmt::format("expected values within +-{:g}, found {}",
+                                                kMaxLength, position[i]));
+    if (!std::isfinite(rotation_deg[i]))
+      throw OptionError("rotation_deg", "expected finite angles");
+  }
 }
 
 void ObjectEntry::Check() const {
@@ -368,7 +385,7 @@ void ObjectEntry::Check() const {
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.')
       throw OptionError("id", "expected letters, digits, '_', '-' or '.', found \"" + id + "\"");
   }
-  CheckPositive("scale", scale);
+  CheckLength("scale", scale);
 
   if (!parts.empty()) {
     if (shape != PrimitiveShape::kNone || !file.empty())

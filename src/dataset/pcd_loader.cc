@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <exception>
+#include <limits>
 #include <set>
 #include <string>
 #include <string_view>
@@ -50,6 +51,12 @@ double ReadReal(const uint8_t* point, const pcl::PCLPointField& field) {
     default:
       return std::nan("");  // rejected before reading
   }
+}
+
+// A coordinate as a float: NaN (no measurement) when it is not finite or beyond a float's range
+// (a float64 field of 1e300: casting it would be undefined, and inf would poison every bound).
+float ToFloat(double v) {
+  return std::abs(v) <= std::numeric_limits<float>::max() ? static_cast<float>(v) : std::nanf("");
 }
 
 bool IsReal(const pcl::PCLPointField* field) {
@@ -265,9 +272,8 @@ OrganizedScan LoadOrganizedPcd(const std::string& path) {
   const float nan = std::nanf("");
   for (size_t i = 0; i < count; ++i) {
     const uint8_t* point = cloud.data.data() + i * cloud.point_step;
-    Eigen::Vector3f p(static_cast<float>(ReadReal(point, *f.x)),
-                      static_cast<float>(ReadReal(point, *f.y)),
-                      static_cast<float>(ReadReal(point, *f.z)));
+    Eigen::Vector3f p(ToFloat(ReadReal(point, *f.x)), ToFloat(ReadReal(point, *f.y)),
+                      ToFloat(ReadReal(point, *f.z)));
     if (!p.allFinite() || p.z() <= 0) p.setConstant(nan);  // no depth measured there
     scan.xyz[i] = p;
     if (f.rgb != nullptr) scan.rgb[i] = ReadPackedRgb(point, *f.rgb);
@@ -295,14 +301,15 @@ Mesh LoadPcd(const std::string& path, Hasher* content) {
   std::vector<bool> usable_normal;
   for (size_t i = 0; i < count; ++i) {
     const uint8_t* point = cloud.data.data() + i * cloud.point_step;
-    const Eigen::Vector3d p(ReadReal(point, *x), ReadReal(point, *y), ReadReal(point, *z));
+    const Eigen::Vector3f p(ToFloat(ReadReal(point, *x)), ToFloat(ReadReal(point, *y)),
+                            ToFloat(ReadReal(point, *z)));
     if (!p.allFinite()) continue;  // no depth measured there
-    mesh.positions.push_back(p.cast<float>());
+    mesh.positions.push_back(p);
     if (rgb != nullptr) mesh.colors.push_back(ReadPackedRgb(point, *rgb));
     if (file_normals) {
       const Eigen::Vector3d n(ReadReal(point, *normal[0]), ReadReal(point, *normal[1]),
                               ReadReal(point, *normal[2]));
-      const bool usable = n.allFinite() && n.norm() > 1e-12;
+      const bool usable = n.allFinite() && n.norm() > 1e-12 && std::isfinite(n.norm());
       usable_normal.push_back(usable);
       mesh.normals.push_back(usable ? Eigen::Vector3f(n.normalized().cast<float>())
                                     : Eigen::Vector3f::UnitZ());

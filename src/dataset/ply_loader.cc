@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -304,12 +305,16 @@ Mesh LoadPly(const std::string& path, Hasher* content) {
             if (p == blue) color[2] = ToColorByte(value, property.type);
           }
           const Eigen::Vector3d position(values[0], values[1], values[2]);
-          if (!position.allFinite())
-            throw InputError(fmt::format("{}: vertex {} has a non-finite coordinate", path, index));
+          // Beyond a float's range the cast to float would be undefined.
+          if (!position.allFinite() ||
+              position.cwiseAbs().maxCoeff() > std::numeric_limits<float>::max())
+            throw InputError(fmt::format(
+                "{}: vertex {} has a non-finite coordinate, or one beyond a float's range", path,
+                index));
           mesh.positions.push_back(position.cast<float>());
           if (has_normals) {
             const Eigen::Vector3d n(normal[0], normal[1], normal[2]);
-            if (!n.allFinite())
+            if (!n.allFinite() || !std::isfinite(n.norm()))
               throw InputError(fmt::format("{}: vertex {} has a non-finite normal", path, index));
             usable_normal.push_back(n.norm() > 1e-12);
             mesh.normals.push_back(n.norm() > 1e-12 ? Eigen::Vector3f(n.normalized().cast<float>())

@@ -151,6 +151,21 @@ TEST_F(ManifestTest, ScaleErrorMatchesTheDocumentedFormat) {
             path + ": objects[2].scale: expected a positive number, found -1");
 }
 
+// A scale or length whose product with the model's coordinates leaves a float's range (the
+// mesh's type) would be an undefined cast; they are bounded at 1e6.
+TEST_F(ManifestTest, LengthsAndScalesFitAFloat) {
+  EXPECT_NE(ErrorFor(R"({"id": "a", "shape": "sphere", "radius": 0.05, "scale": 1e300})")
+                .find("objects[0].scale: expected at most 1e+06, found 1e+300"),
+            std::string::npos);
+  EXPECT_NE(ErrorFor(R"({"id": "a", "shape": "box", "extent": [1, 1e40, 1]})")
+                .find("objects[0].extent[1]: expected at most 1e+06"),
+            std::string::npos);
+  EXPECT_NE(ErrorFor(R"({"id": "a", "parts": [{"shape": "sphere", "radius": 1,
+                                               "position": [0, 0, 1e39]}]})")
+                .find("objects[0].parts[0].position: expected values within +-1e+06"),
+            std::string::npos);
+}
+
 TEST_F(ManifestTest, ManifestMistakesNameTheKey) {
   const auto expect = [&](const std::string& objects, std::initializer_list<std::string> parts) {
     const std::string path = Manifest(objects);

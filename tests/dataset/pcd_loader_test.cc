@@ -145,6 +145,19 @@ TEST(PcdLoaderErrorTest, BrokenFiles) {
     grid.append(reinterpret_cast<const char*>(xyz), sizeof(xyz));
   }
   EXPECT_EQ(Load(folder.Write("grid.pcd", header + grid + "\nCOLUMNS\n")).vertex_count(), 10u);
+  // Found by tests/fuzz: a float64 coordinate beyond a float's range was cast to float (undefined)
+  // and its inf poisoned the neighbour grid. Such a point is no measurement.
+  {
+    std::string wide = header;
+    wide.replace(wide.find("SIZE 4 4 4"), 10, "SIZE 8 8 8");
+    wide.replace(wide.find("WIDTH 10"), 8, "WIDTH 5");
+    wide.replace(wide.find("POINTS 10"), 9, "POINTS 5");
+    for (int i = 0; i < 5; ++i) {
+      const double xyz[3] = {0.01 * (i % 2), 0.01 * (i / 2), i == 4 ? 1e300 : 1.0};
+      wide.append(reinterpret_cast<const char*>(xyz), sizeof(xyz));
+    }
+    EXPECT_EQ(Load(folder.Write("wide.pcd", wide)).vertex_count(), 4u);
+  }
   std::string points = header;
   points.replace(points.find("POINTS 10"), 9, "POINTS 12");
   ExpectInputError([&] { Load(folder.Write("points.pcd", points + std::string(144, '\0'))); },

@@ -133,6 +133,11 @@ TEST(PlyLoaderErrorTest, BadContent) {
     ExpectInputError([&] { Load(path); }, parts);
   };
   expect(head + "0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n", {"bad.ply", "vertex 1", "non-finite"});
+  // A double beyond a float's range: casting it to float would be undefined.
+  std::string doubles = head;
+  doubles.replace(doubles.find("property float x"), 16, "property double x");
+  expect(doubles + "0 0 0\n1e300 0 0\n0 1 0\n3 0 1 2\n",
+         {"bad.ply", "vertex 1", "beyond a float's range"});
   expect(head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n", {"bad.ply", "face 0", "vertex 7", "3 vertices"});
   expect(head + "0 0 0\n1 0 0\n0 1 0\n2 0 1\n", {"bad.ply", "face 0", "at least 3"});
   expect(head + "0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n", {"bad.ply", "'zero'"});
