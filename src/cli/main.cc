@@ -333,8 +333,26 @@ std::string SummaryPath(const std::string& folder_or_file) {
   return IsFolder(folder_or_file) ? folder_or_file + "/summary.json" : folder_or_file;
 }
 
+// `evalrun report DIR --confusion`: per pipeline and condition, what each object was taken for.
+int ReportConfusion(const std::string& run, TableFormat format) {
+  if (!IsFolder(run))
+    throw InputError(run + ": --confusion: expected a results folder (with trials.csv), found " +
+                     (FileExists(run) ? "a file" : "nothing"));
+  const SummaryPlan plan = PlanFromSummary(LoadSummary(SummaryPath(run)), SummaryPath(run));
+  std::cout << ConfusionTables(MakeConfusion(plan, ReadTrialsCsv(run + "/trials.csv", plan.sweep)),
+                               format);
+  return kExitOk;
+}
+
 int Report(const std::vector<std::string>& runs, bool compare, const std::string& format,
-           const std::string& metric, bool by_object) {
+           const std::string& metric, bool by_object, bool confusion) {
+  if (confusion) {
+    if (compare || by_object || runs.size() != 1)
+      throw InputError(
+          "report --confusion: expected one results folder, without --compare or "
+          "--by-object");
+    return ReportConfusion(runs.front(), ParseTableFormat(format));
+  }
   if (runs.size() != (compare ? 2u : 1u))
     throw InputError(compare
                          ? "report --compare: expected two runs (folders or summary.json files)"
@@ -609,6 +627,10 @@ int Main(int argc, char** argv) {
   bool report_by_object = false;
   report->add_flag("--by-object", report_by_object,
                    "one column per object (after the sweep's): regrouped from trials.csv");
+  bool report_confusion = false;
+  report->add_flag("--confusion", report_confusion,
+                   "per pipeline and condition, a confusion matrix: true x predicted object "
+                   "(from trials.csv)");
   report->add_option(
       "--metric", report_metric,
       "recognition_rate, pose_success_rate, rot_err_deg[.mean|.median|.rmse], "
@@ -652,7 +674,8 @@ int Main(int argc, char** argv) {
   }
   if (render->parsed()) return Render(render_args);
   if (report->parsed())
-    return Report(report_runs, report_compare, report_format, report_metric, report_by_object);
+    return Report(report_runs, report_compare, report_format, report_metric, report_by_object,
+                  report_confusion);
   if (merge->parsed()) return Merge(merge_folders, merge_out, merge_quiet);
   if (show->parsed()) return Show(show_folder, show_trial, show_out);
   if (list_what == "options") {

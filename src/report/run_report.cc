@@ -449,6 +449,55 @@ nlohmann::json MakeSummaryByObject(const SummaryPlan& plan, std::vector<TrialRow
   return MakeSummary(by_object, rows);
 }
 
+nlohmann::json MakeConfusion(const SummaryPlan& plan, const std::vector<TrialRow>& rows) {
+  std::vector<std::string> objects;
+  const auto add = [&objects](const std::string& id) {
+    if (!id.empty() && std::find(objects.begin(), objects.end(), id) == objects.end())
+      objects.push_back(id);
+  };
+  for (const TrialRow& row : rows)
+    if (!row.detection) add(row.object);
+  for (const TrialRow& row : rows)
+    if (!row.detection) add(row.predicted_object);
+  const auto index_of = [&objects](const std::string& id) {
+    return static_cast<size_t>(std::find(objects.begin(), objects.end(), id) - objects.begin());
+  };
+  // Matrices keyed by (condition, descriptor), in the summary's order.
+  const std::vector<std::vector<nlohmann::json>> conditions = SweepConditions(plan.sweep);
+  const size_t descriptors = plan.descriptors.size();
+  std::vector<std::vector<std::vector<size_t>>> counts(conditions.size() * descriptors);
+  std::vector<bool> seen(counts.size(), false);
+  for (const TrialRow& row : rows) {
+    if (row.detection) continue;
+    const auto c = std::find(conditions.begin(), conditions.end(), row.condition);
+    const auto d = std::find(plan.descriptors.begin(), plan.descriptors.end(), row.descriptor);
+    if (c == conditions.end() || d == plan.descriptors.end()) continue;
+    const size_t m = static_cast<size_t>(c - conditions.begin()) * descriptors +
+                     static_cast<size_t>(d - plan.descriptors.begin());
+    if (!seen[m]) counts[m].assign(objects.size(), std::vector<size_t>(objects.size() + 1, 0));
+    seen[m] = true;
+    const bool stands = row.status == TrialStatus::kOk || row.status == TrialStatus::kRefineFailed;
+    const size_t predicted = stands && !row.predicted_object.empty()
+                                 ? index_of(row.predicted_object)
+                                 : objects.size();  // "none"
+    ++counts[m][index_of(row.object)][predicted];
+  }
+  nlohmann::json confusion = {{"experiment", plan.experiment},
+                              {"sweep", nlohmann::json::array()},
+                              {"matrices", nlohmann::json::array()}};
+  for (const SweepAxis& axis : plan.sweep)
+    confusion["sweep"].push_back({{"key", axis.key}, {"values", axis.values}});
+  for (size_t m = 0; m < counts.size(); ++m) {
+    if (!seen[m]) continue;
+    confusion["matrices"].push_back(
+        {{"descriptor", plan.descriptors[m % descriptors]},
+         {"condition", ConditionJson(plan.sweep, conditions[m / descriptors])},
+         {"objects", objects},
+         {"counts", counts[m]}});
+  }
+  return confusion;
+}
+
 SummaryPlan PlanFromSummary(const nlohmann::json& summary, const std::string& source) {
   CheckSummaryShape(summary, source);
   SummaryPlan plan;

@@ -628,4 +628,61 @@ std::string SummaryReport(const json& summary, TableFormat format) {
   return out;
 }
 
+std::string ConfusionTables(const json& confusion, TableFormat format) {
+  std::vector<std::string> axis_order;
+  for (const json& axis : confusion.at("sweep")) axis_order.push_back(axis.at("key"));
+  if (format == TableFormat::kCsv) {
+    Table table;
+    table.header = {"descriptor"};
+    for (const std::string& key : axis_order) table.header.push_back(key);
+    table.header.insert(table.header.end(), {"true_object", "predicted_object", "count"});
+    for (const json& matrix : confusion.at("matrices")) {
+      const auto objects = matrix.at("objects").get<std::vector<std::string>>();
+      const auto counts = matrix.at("counts").get<std::vector<std::vector<size_t>>>();
+      for (size_t t = 0; t < counts.size(); ++t)
+        for (size_t p = 0; p < counts[t].size(); ++p) {
+          if (counts[t][p] == 0) continue;
+          std::vector<std::string> cells = {matrix.at("descriptor").get<std::string>()};
+          for (const std::string& key : axis_order) {
+            const json& value = matrix.at("condition").at(key);
+            cells.push_back(value.is_string() ? value.get<std::string>() : value.dump());
+          }
+          cells.insert(cells.end(), {objects[t], p < objects.size() ? objects[p] : "none",
+                                     std::to_string(counts[t][p])});
+          table.AddRow(std::move(cells));
+        }
+    }
+    return ToCsv(table);
+  }
+  std::string out;
+  for (const json& matrix : confusion.at("matrices")) {
+    const auto objects = matrix.at("objects").get<std::vector<std::string>>();
+    const auto counts = matrix.at("counts").get<std::vector<std::vector<size_t>>>();
+    const std::string descriptor = matrix.at("descriptor").get<std::string>();
+    const std::string condition = ConditionLabel(matrix.at("condition"), axis_order);
+    const std::string title = descriptor + (condition.empty() ? "" : ", " + condition);
+    Table table;
+    table.header = {"true object"};
+    table.right_align = {false};
+    for (const std::string& object : objects) table.header.push_back(PlainText(object, format));
+    table.header.push_back("none");
+    table.right_align.resize(table.header.size(), true);
+    for (size_t t = 0; t < counts.size(); ++t) {
+      std::vector<std::string> cells = {PlainText(objects[t], format)};
+      for (size_t p = 0; p < counts[t].size(); ++p) {
+        const std::string n = counts[t][p] == 0 ? "·" : std::to_string(counts[t][p]);
+        cells.push_back(p == t && counts[t][p] > 0                           ? Bold(n, format)
+                        : format == TableFormat::kLatex && counts[t][p] == 0 ? "."
+                                                                             : n);
+      }
+      table.AddRow(std::move(cells));
+    }
+    if (!out.empty()) out += "\n";
+    out += format == TableFormat::kLatex ? "" : "confusion: " + title + "\n\n";
+    out += Render(table, format,
+                  Experiment(confusion) + ": confusion of " + title + " (true x predicted)");
+  }
+  return out;
+}
+
 }  // namespace evalrun

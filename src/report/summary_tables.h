@@ -102,4 +102,10 @@ std::string SummaryTable(const nlohmann::json& summary, TableFormat format,
 // (descriptor, condition) with every statistic, which spreadsheets and pandas read directly.
 std::string SummaryReport(const nlohmann::json& summary, TableFormat format);
 
+// MakeConfusion's matrices as tables, one per pipeline and condition under a heading naming
+// both: true objects as rows, predicted objects (then "none": no standing prediction) as
+// columns, counts; the diagonal (right answers) bold in Markdown and LaTeX. CSV is one long
+// form instead: descriptor, the sweep's columns, true, predicted, count (non-zero cells).
+std::string ConfusionTables(const nlohmann::json& confusion, TableFormat format);
+
 }  // namespace evalrun

@@ -802,6 +802,19 @@ TEST_F(RunCliTest, RunWritesTheDesignedFiles) {
   EXPECT_NE(md.out.find("| esf"), std::string::npos) << md.out;
   EXPECT_EQ(Run({"report", out.string(), "--format", "bogus"}).exit_code, 2);
   EXPECT_EQ(Run({"report", (folder_ / "nowhere").string()}).exit_code, 2);
+  // evalrun report --confusion: every trial lands in one cell of its pipeline's matrix.
+  const Result confusion = Run({"report", out.string(), "--confusion", "--format", "csv"});
+  ASSERT_EQ(confusion.exit_code, 0) << confusion.err;
+  const auto cells = ParseCsv(confusion.out);
+  ASSERT_GE(cells.size(), 2u) << confusion.out;
+  EXPECT_EQ(cells[0].back(), "count");
+  int counted = 0;
+  for (size_t r = 1; r < cells.size(); ++r) counted += std::stoi(cells[r].back());
+  EXPECT_EQ(counted, 64);  // the manifest's trials
+  const Result summary_file = Run({"report", (out / "summary.json").string(), "--confusion"});
+  EXPECT_EQ(summary_file.exit_code, 2);
+  EXPECT_NE(summary_file.err.find("--confusion: expected a results folder"), std::string::npos)
+      << summary_file.err;
 }
 
 // ---- 8. bad input ------------------------------------------------------------------------

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "dataset/expect_error.h"
+#include "report/run_report.h"
 #include "report/summary_fixture.h"
 
 namespace evalrun {
@@ -231,6 +232,58 @@ TEST(SummaryReportTest, LatexHasFloatsAndCsvIsLongForm) {
   EXPECT_EQ(esf4[1], "4");
   EXPECT_EQ(esf4[4], "0.5");
   EXPECT_EQ(esf4[7], "");  // rot_err_deg median: null
+}
+
+}  // namespace
+}  // namespace evalrun
+
+namespace evalrun {
+namespace {
+
+TrialRow Trial(const std::string& descriptor, double sigma, const std::string& object,
+               const std::string& predicted, TrialStatus status = TrialStatus::kOk) {
+  TrialRow row;
+  row.descriptor = descriptor;
+  row.condition = {sigma};
+  row.object = object;
+  row.predicted_object = predicted;
+  row.status = status;
+  return row;
+}
+
+// `evalrun report --confusion`: counts per (pipeline, condition), "none" for trials without a
+// standing prediction, scene detection rows left out.
+TEST(ConfusionTest, CountsWhatEachObjectWasTakenFor) {
+  SummaryPlan plan;
+  plan.experiment = "conf";
+  plan.descriptors = {"esf", "vcsh"};
+  SweepAxis axis;
+  axis.key = "perturb.depth_noise.sigma_mm";
+  axis.values = {0, 2};
+  plan.sweep = {axis};
+  TrialRow detection = Trial("esf", 0, "cup", "lid");
+  detection.detection = true;
+  const std::vector<TrialRow> rows = {
+      Trial("esf", 0, "cup", "cup"),  Trial("esf", 0, "cup", "lid"),
+      Trial("esf", 0, "box", "cup"),  Trial("esf", 0, "box", "box", TrialStatus::kRejected),
+      Trial("vcsh", 2, "box", "box"), detection};
+  const nlohmann::json confusion = MakeConfusion(plan, rows);
+  ASSERT_EQ(confusion["matrices"].size(), 2u);  // conditions without trials are left out
+  const nlohmann::json& esf = confusion["matrices"][0];
+  EXPECT_EQ(esf["descriptor"], "esf");
+  EXPECT_EQ(esf["objects"], nlohmann::json({"cup", "box", "lid"}));
+  // Rows: cup, box, lid; columns: cup, box, lid, none.
+  EXPECT_EQ(esf["counts"], nlohmann::json({{1, 0, 1, 0}, {1, 0, 0, 1}, {0, 0, 0, 0}}));
+  EXPECT_EQ(confusion["matrices"][1]["condition"]["perturb.depth_noise.sigma_mm"], 2);
+
+  const std::string csv = ConfusionTables(confusion, TableFormat::kCsv);
+  EXPECT_NE(csv.find("descriptor,perturb.depth_noise.sigma_mm,true_object,predicted_object,count"),
+            std::string::npos);
+  EXPECT_NE(csv.find("esf,0,box,none,1"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("vcsh,2,box,box,1"), std::string::npos) << csv;
+  const std::string markdown = ConfusionTables(confusion, TableFormat::kMarkdown);
+  EXPECT_NE(markdown.find("confusion: esf, sigma_mm=0"), std::string::npos) << markdown;
+  EXPECT_NE(markdown.find("**1**"), std::string::npos);  // the diagonal is bold
 }
 
 }  // namespace
