@@ -13,6 +13,7 @@
 #include "report/plots.h"
 #include "report/summary_tables.h"
 #include "report/table.h"
+#include "runner/scene_source.h"
 #include "util/error.h"
 #include "util/files.h"
 
@@ -207,6 +208,39 @@ nlohmann::json ConditionJson(const std::vector<SweepAxis>& sweep,
   return condition;
 }
 
+// The sweep as summary.json and the confusion JSON carry it.
+nlohmann::json SweepJson(const std::vector<SweepAxis>& sweep) {
+  nlohmann::json json = nlohmann::json::array();
+  for (const SweepAxis& axis : sweep) {
+    json.push_back({{"key", axis.key}, {"values", axis.values}});
+    if (!axis.also.empty()) json.back()["also"] = axis.also;
+  }
+  return json;
+}
+
+// The scored trials of `rows` by (condition, descriptor): group c * descriptors + d, conditions
+// in SweepConditions(plan.sweep) order. A scene without ground truth has nothing to score; a
+// detection is not a trial.
+std::vector<std::vector<const TrialRow*>> GroupTrials(
+    const SummaryPlan& plan, const std::vector<std::vector<nlohmann::json>>& conditions,
+    const std::vector<TrialRow>& rows) {
+  const size_t descriptor_count = plan.descriptors.size();
+  std::map<std::vector<nlohmann::json>, size_t> condition_index;
+  for (size_t c = 0; c < conditions.size(); ++c) condition_index[conditions[c]] = c;
+  std::map<std::string, size_t> descriptor_index;
+  for (size_t d = 0; d < descriptor_count; ++d) descriptor_index[plan.descriptors[d]] = d;
+  std::vector<std::vector<const TrialRow*>> groups(conditions.size() * descriptor_count);
+  for (const TrialRow& row : rows) {
+    if (row.detection || row.status == TrialStatus::kUnscored) continue;
+    const auto c = condition_index.find(row.condition);
+    const auto d = descriptor_index.find(row.descriptor);
+    EVALRUN_CHECK(c != condition_index.end() && d != descriptor_index.end(),
+                  "a row of a condition or descriptor the plan does not have");
+    groups[c->second * descriptor_count + d->second].push_back(&row);
+  }
+  return groups;
+}
+
 }  // namespace
 
 SummaryPlan SummaryPlan::Of(const Experiment& experiment, const std::vector<TrainInfo>& train) {
@@ -288,29 +322,9 @@ std::vector<TrialRow> ReadTrialsCsv(const std::string& path, const std::vector<S
 nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>& rows) {
   const std::vector<std::vector<nlohmann::json>> conditions = SweepConditions(plan.sweep);
   const size_t descriptor_count = plan.descriptors.size();
-  // Rows by (condition, descriptor).
-  std::map<std::vector<nlohmann::json>, size_t> condition_index;
-  for (size_t c = 0; c < conditions.size(); ++c) condition_index[conditions[c]] = c;
-  std::map<std::string, size_t> descriptor_index;
-  for (size_t d = 0; d < descriptor_count; ++d) descriptor_index[plan.descriptors[d]] = d;
-  std::vector<std::vector<const TrialRow*>> groups(conditions.size() * descriptor_count);
-  for (const TrialRow& row : rows) {
-    // A scene without ground truth has nothing to score; a detection is not a trial.
-    if (row.detection || row.status == TrialStatus::kUnscored) continue;
-    const auto c = condition_index.find(row.condition);
-    const auto d = descriptor_index.find(row.descriptor);
-    EVALRUN_CHECK(c != condition_index.end() && d != descriptor_index.end(),
-                  "a row of a condition or descriptor the plan does not have");
-    groups[c->second * descriptor_count + d->second].push_back(&row);
-  }
-
-  nlohmann::json sweep = nlohmann::json::array();
-  for (const SweepAxis& axis : plan.sweep) {
-    sweep.push_back({{"key", axis.key}, {"values", axis.values}});
-    if (!axis.also.empty()) sweep.back()["also"] = axis.also;
-  }
+  const std::vector<std::vector<const TrialRow*>> groups = GroupTrials(plan, conditions, rows);
   nlohmann::json summary{{"experiment", plan.experiment},
-                         {"sweep", sweep},
+                         {"sweep", SweepJson(plan.sweep)},
                          {"descriptors", plan.descriptors},
                          {"top_k", plan.top_k},
                          {"rows", nlohmann::json::array()}};
@@ -450,50 +464,48 @@ nlohmann::json MakeSummaryByObject(const SummaryPlan& plan, std::vector<TrialRow
 }
 
 nlohmann::json MakeConfusion(const SummaryPlan& plan, const std::vector<TrialRow>& rows) {
+  const std::vector<std::vector<nlohmann::json>> conditions = SweepConditions(plan.sweep);
+  const std::vector<std::vector<const TrialRow*>> groups = GroupTrials(plan, conditions, rows);
+  // True objects in order of first appearance, then the objects only predicted.
   std::vector<std::string> objects;
-  const auto add = [&objects](const std::string& id) {
-    if (!id.empty() && std::find(objects.begin(), objects.end(), id) == objects.end())
+  std::map<std::string, size_t> object_index;
+  // A scene without the dataset's objects is "none" true, and its right answer the "none"
+  // column: one index past the objects, for rows and columns alike.
+  const auto add = [&](const std::string& id) {
+    if (!id.empty() && id != kNoObjectInScene && object_index.emplace(id, objects.size()).second)
       objects.push_back(id);
   };
-  for (const TrialRow& row : rows)
-    if (!row.detection) add(row.object);
-  for (const TrialRow& row : rows)
-    if (!row.detection) add(row.predicted_object);
-  const auto index_of = [&objects](const std::string& id) {
-    return static_cast<size_t>(std::find(objects.begin(), objects.end(), id) - objects.begin());
+  const auto index = [&](const std::string& id) {
+    return id == kNoObjectInScene ? objects.size() : object_index.at(id);
   };
-  // Matrices keyed by (condition, descriptor), in the summary's order.
-  const std::vector<std::vector<nlohmann::json>> conditions = SweepConditions(plan.sweep);
-  const size_t descriptors = plan.descriptors.size();
-  std::vector<std::vector<std::vector<size_t>>> counts(conditions.size() * descriptors);
-  std::vector<bool> seen(counts.size(), false);
-  for (const TrialRow& row : rows) {
-    if (row.detection) continue;
-    const auto c = std::find(conditions.begin(), conditions.end(), row.condition);
-    const auto d = std::find(plan.descriptors.begin(), plan.descriptors.end(), row.descriptor);
-    if (c == conditions.end() || d == plan.descriptors.end()) continue;
-    const size_t m = static_cast<size_t>(c - conditions.begin()) * descriptors +
-                     static_cast<size_t>(d - plan.descriptors.begin());
-    if (!seen[m]) counts[m].assign(objects.size(), std::vector<size_t>(objects.size() + 1, 0));
-    seen[m] = true;
-    const bool stands = row.status == TrialStatus::kOk || row.status == TrialStatus::kRefineFailed;
-    const size_t predicted = stands && !row.predicted_object.empty()
-                                 ? index_of(row.predicted_object)
-                                 : objects.size();  // "none"
-    ++counts[m][index_of(row.object)][predicted];
-  }
+  for (const auto& group : groups)
+    for (const TrialRow* row : group) add(row->object);
+  for (const auto& group : groups)
+    for (const TrialRow* row : group) add(row->predicted_object);
   nlohmann::json confusion = {{"experiment", plan.experiment},
-                              {"sweep", nlohmann::json::array()},
+                              {"sweep", SweepJson(plan.sweep)},
                               {"matrices", nlohmann::json::array()}};
-  for (const SweepAxis& axis : plan.sweep)
-    confusion["sweep"].push_back({{"key", axis.key}, {"values", axis.values}});
-  for (size_t m = 0; m < counts.size(); ++m) {
-    if (!seen[m]) continue;
+  bool absent_scenes = false;
+  for (const auto& group : groups)
+    for (const TrialRow* row : group) absent_scenes |= row->object == kNoObjectInScene;
+  const size_t descriptors = plan.descriptors.size();
+  for (size_t g = 0; g < groups.size(); ++g) {
+    if (groups[g].empty()) continue;
+    // A column per object, then "none"; a row per object, then "none" if a scene had none.
+    std::vector<std::vector<size_t>> counts(objects.size() + (absent_scenes ? 1 : 0),
+                                            std::vector<size_t>(objects.size() + 1, 0));
+    for (const TrialRow* row : groups[g]) {
+      const bool stands =
+          row->status == TrialStatus::kOk || row->status == TrialStatus::kRefineFailed;
+      const size_t predicted =
+          stands && !row->predicted_object.empty() ? index(row->predicted_object) : objects.size();
+      ++counts[index(row->object)][predicted];
+    }
     confusion["matrices"].push_back(
-        {{"descriptor", plan.descriptors[m % descriptors]},
-         {"condition", ConditionJson(plan.sweep, conditions[m / descriptors])},
+        {{"descriptor", plan.descriptors[g % descriptors]},
+         {"condition", ConditionJson(plan.sweep, conditions[g / descriptors])},
          {"objects", objects},
-         {"counts", counts[m]}});
+         {"counts", counts}});
   }
   return confusion;
 }

@@ -56,9 +56,11 @@ nlohmann::json MakeSummaryByObject(const SummaryPlan& plan, std::vector<TrialRow
 // Per pipeline and condition, which object each test case's true object was taken for:
 // {"experiment", "sweep", "matrices": [{"descriptor", "condition", "objects": [true objects in
 // order of first appearance, then objects only predicted], "counts": [[n per predicted object,
-// then "none"] per true object]}]}. A trial counts as a prediction when its status stands (ok,
-// refine_failed); failed, rejected and not_found trials go to "none". Scene detection rows
-// are left out (the scene's row is its answer). For `evalrun report --confusion`.
+// then "none"] per true object, then a "none" row when a scene held none of the objects (its
+// right answer is the "none" column)]}]}. A trial counts as a prediction when its status stands (ok,
+// refine_failed); failed, rejected and not_found trials go to "none". The trials are
+// MakeSummary's: scene detection rows (the scene's row is its answer) and scenes without ground
+// truth are left out. For `evalrun report --confusion`.
 nlohmann::json MakeConfusion(const SummaryPlan& plan, const std::vector<TrialRow>& rows);
 
 // The plan back from a summary.json (merge reads it from the shards); train infos included.

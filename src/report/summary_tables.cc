@@ -647,8 +647,9 @@ std::string ConfusionTables(const json& confusion, TableFormat format) {
             const json& value = matrix.at("condition").at(key);
             cells.push_back(value.is_string() ? value.get<std::string>() : value.dump());
           }
-          cells.insert(cells.end(), {objects[t], p < objects.size() ? objects[p] : "none",
-                                     std::to_string(counts[t][p])});
+          cells.insert(cells.end(),
+                       {t < objects.size() ? objects[t] : "none",
+                        p < objects.size() ? objects[p] : "none", std::to_string(counts[t][p])});
           table.AddRow(std::move(cells));
         }
     }
@@ -668,12 +669,15 @@ std::string ConfusionTables(const json& confusion, TableFormat format) {
     table.header.push_back("none");
     table.right_align.resize(table.header.size(), true);
     for (size_t t = 0; t < counts.size(); ++t) {
-      std::vector<std::string> cells = {PlainText(objects[t], format)};
+      std::vector<std::string> cells = {t < objects.size() ? PlainText(objects[t], format)
+                                                           : "none"};
       for (size_t p = 0; p < counts[t].size(); ++p) {
-        const std::string n = counts[t][p] == 0 ? "·" : std::to_string(counts[t][p]);
-        cells.push_back(p == t && counts[t][p] > 0                           ? Bold(n, format)
-                        : format == TableFormat::kLatex && counts[t][p] == 0 ? "."
-                                                                             : n);
+        if (counts[t][p] == 0) {
+          cells.push_back(format == TableFormat::kLatex ? "." : "·");
+          continue;
+        }
+        const std::string n = std::to_string(counts[t][p]);
+        cells.push_back(p == t ? Bold(n, format) : n);
       }
       table.AddRow(std::move(cells));
     }

@@ -119,10 +119,7 @@ TrialRow SelectSceneRow(const std::vector<TrialRow>& cluster_rows, const std::st
   row.t_feature_ms = feature;
   row.t_match_ms = match;
   row.t_pose_ms = pose;
-  if (absent && row.status != TrialStatus::kFailed) {
-    row = ScoreAbsence(row, best >= 0);
-    if (best >= 0) row.status = TrialStatus::kOk;  // a scored answer, not an unscored one
-  }
+  if (absent && row.status != TrialStatus::kFailed) row = ScoreAbsence(row, best >= 0);
   return row;
 }
 

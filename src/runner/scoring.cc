@@ -63,6 +63,8 @@ TrialRow ScoreOutcome(TrialRow row, const TrialOutcome& outcome, const GroundTru
 TrialRow ScoreAbsence(TrialRow row, bool detected) {
   row.rot_err_deg = row.trans_err_mm = row.add_mm = row.adds_mm = row.yaw_err_deg = TrialRow::kNaN;
   if (detected) {
+    // A scene's best detection comes unscored (SelectSceneRow); here it is scored, as wrong.
+    if (row.status == TrialStatus::kUnscored) row.status = TrialStatus::kOk;
     row.rank = 0;
     row.correct = false;
     row.pose_ok = false;

@@ -27,7 +27,7 @@ TrialRow ScoreOutcome(TrialRow row, const TrialOutcome& outcome, const GroundTru
 // Scores a row of a scene that holds none of the dataset's objects (scenes.files[].object
 // "none"), where "not here" is the right answer. `detected`: a detection stands (the row's
 // predicted_object, at its cluster and pose). Then the row is a false positive: wrong, pose
-// failed. Otherwise it is right: correct, rank 1 and pose_ok (there is no pose to get wrong),
+// failed, and scored (an unscored scene answer becomes ok). Otherwise it is right: correct, rank 1 and pose_ok (there is no pose to get wrong),
 // status not_found, what the pipeline said kept in the message. Pure.
 TrialRow ScoreAbsence(TrialRow row, bool detected);
 

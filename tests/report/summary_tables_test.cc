@@ -264,9 +264,11 @@ TEST(ConfusionTest, CountsWhatEachObjectWasTakenFor) {
   TrialRow detection = Trial("esf", 0, "cup", "lid");
   detection.detection = true;
   const std::vector<TrialRow> rows = {
-      Trial("esf", 0, "cup", "cup"),  Trial("esf", 0, "cup", "lid"),
-      Trial("esf", 0, "box", "cup"),  Trial("esf", 0, "box", "box", TrialStatus::kRejected),
-      Trial("vcsh", 2, "box", "box"), detection};
+      Trial("esf", 0, "cup", "cup"), Trial("esf", 0, "cup", "lid"), Trial("esf", 0, "box", "cup"),
+      Trial("esf", 0, "box", "box", TrialStatus::kRejected), Trial("vcsh", 2, "box", "box"),
+      detection,
+      // A scene without ground truth: nothing to score (its empty object indexed past the end).
+      Trial("esf", 0, "", "cup", TrialStatus::kUnscored)};
   const nlohmann::json confusion = MakeConfusion(plan, rows);
   ASSERT_EQ(confusion["matrices"].size(), 2u);  // conditions without trials are left out
   const nlohmann::json& esf = confusion["matrices"][0];
@@ -284,6 +286,16 @@ TEST(ConfusionTest, CountsWhatEachObjectWasTakenFor) {
   const std::string markdown = ConfusionTables(confusion, TableFormat::kMarkdown);
   EXPECT_NE(markdown.find("confusion: esf, sigma_mm=0"), std::string::npos) << markdown;
   EXPECT_NE(markdown.find("**1**"), std::string::npos);  // the diagonal is bold
+
+  // A scene without the dataset's objects is a "none" row whose right answer is the "none"
+  // column, not a second "none" column.
+  const nlohmann::json absent = MakeConfusion(
+      plan, {Trial("esf", 0, "cup", "cup"), Trial("esf", 0, "none", "", TrialStatus::kNotFound),
+             Trial("esf", 0, "none", "cup")});
+  EXPECT_EQ(absent["matrices"][0]["objects"], nlohmann::json({"cup"}));
+  EXPECT_EQ(absent["matrices"][0]["counts"], nlohmann::json({{1, 0}, {1, 1}}));
+  EXPECT_NE(ConfusionTables(absent, TableFormat::kCsv).find("esf,0,none,none,1"),
+            std::string::npos);
 }
 
 }  // namespace
