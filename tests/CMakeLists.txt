@@ -39,7 +39,7 @@ endfunction()
 # All of them by default; the sanitizer build (EVALRUN_FUZZ) sets its own list.
 if(NOT DEFINED EVALRUN_TEST_FOLDERS)
   set(EVALRUN_TEST_FOLDERS util geometry config dataset render perturb preprocess descriptors
-                           match pose metrics runner report cli integration bench)
+                           match pose metrics stats runner report cli integration bench)
 endif()
 foreach(folder ${EVALRUN_TEST_FOLDERS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/CMakeLists.txt)

@@ -1,6 +1,7 @@
 // evalrun: the command-line front end. Subcommands: run (the default: `evalrun CONFIG`),
 // render (one view to files), report (tables of a finished run), merge (shards into one run),
-// show (one trial's view again, with its poses), list (options, objects).
+// show (one trial's view again, with its poses), list (options, objects), plan (a config's size,
+// time and power before it runs).
 
 #include <unistd.h>
 
@@ -27,7 +28,9 @@
 #include "report/catalog_report.h"
 #include "report/check.h"
 #include "report/compare.h"
+#include "report/html_report.h"
 #include "report/manifest.h"
+#include "report/plan_report.h"
 #include "report/run_report.h"
 #include "report/scene_pictures.h"
 #include "report/show_trial.h"
@@ -43,6 +46,7 @@
 #include "util/parallel.h"
 #include "util/process.h"
 #include "util/random.h"
+#include "util/timer.h"
 
 namespace evalrun {
 namespace {
@@ -76,6 +80,7 @@ struct RunArguments {
   bool no_cache = false;
   std::string check;  // baseline summary.json
   double tolerance = 0.02;
+  std::string junit, summary_md;  // the check's comparison for other CI systems
 };
 
 // "K/N" with 1 <= K <= N.
@@ -89,12 +94,20 @@ std::pair<int, int> ParseShard(const std::string& text) {
   return {k - 1, n};
 }
 
-// Prints the regression table and returns the exit code of `--check`.
+// Prints the regression table, writes --junit and --summary-md, and returns the exit code of
+// `--check`.
 int ReportCheck(const nlohmann::json& summary, const nlohmann::json& baseline,
-                const std::string& baseline_path, double tolerance) {
+                const RunArguments& args) {
+  const std::string& baseline_path = args.check;
+  const double tolerance = args.tolerance;
   CheckOptions check_options;
   check_options.tolerance = tolerance;
   const CheckResult check = CheckAgainstBaseline(summary, baseline, baseline_path, check_options);
+  if (!args.junit.empty())
+    WriteFileAtomic(args.junit, CheckJUnitXml(check, summary.value("experiment", ""), baseline_path,
+                                              tolerance));
+  if (!args.summary_md.empty())
+    WriteFileAtomic(args.summary_md, CheckMarkdown(check, baseline_path, tolerance));
   if (!check.table.empty()) std::cout << "\n" << check.table;
   if (check.regressions.empty()) {
     std::cout << fmt::format("\ncheck: {} rates compared with {}: none fell by more than {}\n",
@@ -104,6 +117,17 @@ int ReportCheck(const nlohmann::json& summary, const nlohmann::json& baseline,
   std::cout << fmt::format("\ncheck FAILED: {} of {} rates fell by more than {} against {}\n",
                            check.regressions.size(), check.compared, tolerance, baseline_path);
   return kExitCheckFailed;
+}
+
+// Writes FOLDER/report/index.html (or `out`) and says where, how big and how long it took.
+void WriteHtml(const std::string& folder, const std::string& out, int gallery) {
+  Timer timer;
+  HtmlReportOptions options;
+  options.gallery.per_row = gallery;
+  const HtmlReportResult report = WriteHtmlReport(folder, out, options);
+  Log(LogLevel::kInfo, "report: {} ({:.1f} MB page, {} gallery images, {:.1f} MB; {:.1f} s){}",
+      report.index, report.html_bytes / 1048576.0, report.images, report.image_bytes / 1048576.0,
+      timer.ElapsedSeconds(), report.gallery_note.empty() ? "" : "; " + report.gallery_note);
 }
 
 void PrintSummaryTables(const nlohmann::json& summary, const std::string& folder) {
@@ -125,6 +149,14 @@ int RunTrials(const RunArguments& args, const Experiment& experiment, const Cata
   nlohmann::json baseline;
   if (!(args.tolerance >= 0 && args.tolerance <= 1))
     throw InputError(fmt::format("--tolerance: expected 0..1, found {}", args.tolerance));
+  if ((!args.junit.empty() || !args.summary_md.empty()) && args.check.empty())
+    throw InputError("--junit and --summary-md: expected --check BASELINE, found none");
+  for (const auto& [file, flag] :
+       {std::pair{&args.junit, "--junit"}, std::pair{&args.summary_md, "--summary-md"}})
+    if (!file->empty()) {
+      const std::string parent = std::filesystem::path(*file).parent_path().string();
+      EnsureWritableFolder(parent.empty() ? "." : parent, flag);
+    }
   if (!args.check.empty()) {
     baseline = LoadSummary(args.check);
     // Its rows and their types are held against the rows this run will have (a shard's rows
@@ -178,8 +210,17 @@ int RunTrials(const RunArguments& args, const Experiment& experiment, const Cata
   WriteFileAtomic(folder + "/manifest.json", manifest.dump(2) + "\n");
   // Everything is written: the journal has done its job.
   std::filesystem::remove(folder + "/" + kJournalFile);
+  // The page is a view of the results, not one of them: when it cannot be made, say so and
+  // keep the run's exit code. A shard's page would show a part: the merge's is the one to read.
+  if (options.output.html && settings.shard_count == 1) {
+    try {
+      WriteHtml(folder, folder + "/report", options.output.gallery);
+    } catch (const InputError& e) {
+      Log(LogLevel::kWarning, "report: no HTML report: {}", e.what());
+    }
+  }
   PrintSummaryTables(summary, folder);
-  if (!args.check.empty()) return ReportCheck(summary, baseline, args.check, args.tolerance);
+  if (!args.check.empty()) return ReportCheck(summary, baseline, args);
   return kExitOk;
 }
 
@@ -344,20 +385,50 @@ int ReportConfusion(const std::string& run, TableFormat format) {
   return kExitOk;
 }
 
-int Report(const std::vector<std::string>& runs, bool compare, const std::string& format,
-           const std::string& metric, bool by_object, bool confusion) {
-  if (confusion) {
-    if (compare || by_object || runs.size() != 1)
+struct ReportArguments {
+  std::vector<std::string> runs;
+  bool compare = false;
+  std::string format = "md", metric = "recognition_rate", intervals = "pm", layout = "auto";
+  bool by_object = false, confusion = false, pairwise = false, html = false;
+  std::string out;  // --html: the page's folder (default RUN/report)
+  int gallery = 8;
+};
+
+int Report(const ReportArguments& args) {
+  const std::vector<std::string>& runs = args.runs;
+  const bool compare = args.compare, by_object = args.by_object;
+  const std::string& metric = args.metric;
+  TableOptions table_options;
+  table_options.intervals = ParseIntervalStyle(args.intervals);
+  table_options.layout = ParseTableLayout(args.layout);
+  if (args.html) {
+    if (compare || by_object || args.pairwise || args.confusion || runs.size() != 1)
       throw InputError(
-          "report --confusion: expected one results folder, without --compare or "
-          "--by-object");
-    return ReportConfusion(runs.front(), ParseTableFormat(format));
+          "report --html: expected one results folder, without --compare, --by-object, "
+          "--confusion or --pairwise");
+    if (!IsFolder(runs.front()))
+      throw InputError(runs.front() + ": --html: expected a results folder, found " +
+                       (FileExists(runs.front()) ? "a file" : "nothing"));
+    if (args.gallery < 0 || args.gallery > 1000)
+      throw InputError(fmt::format("--gallery: expected 0 to 1000, found {}", args.gallery));
+    WriteHtml(runs.front(), args.out.empty() ? runs.front() + "/report" : args.out, args.gallery);
+    return kExitOk;
   }
+  if (!args.out.empty()) throw InputError("report --out: expected --html");
+  if (args.confusion) {
+    if (compare || by_object || args.pairwise || runs.size() != 1)
+      throw InputError(
+          "report --confusion: expected one results folder, without --compare, --by-object or "
+          "--pairwise");
+    return ReportConfusion(runs.front(), ParseTableFormat(args.format));
+  }
+  if (args.pairwise && compare)
+    throw InputError("report --pairwise: expected one run, without --compare");
   if (runs.size() != (compare ? 2u : 1u))
     throw InputError(compare
                          ? "report --compare: expected two runs (folders or summary.json files)"
                          : "report: expected one run (folder or summary.json); two with --compare");
-  const TableFormat table_format = ParseTableFormat(format);
+  const TableFormat table_format = ParseTableFormat(args.format);
   std::vector<nlohmann::json> summaries;
   for (const std::string& run : runs) {
     summaries.push_back(LoadSummary(SummaryPath(run)));
@@ -372,7 +443,9 @@ int Report(const std::vector<std::string>& runs, bool compare, const std::string
       summaries.back() = MakeSummaryByObject(plan, ReadTrialsCsv(run + "/trials.csv", plan.sweep));
     }
   }
-  if (compare) {
+  if (args.pairwise) {
+    std::cout << PairwiseTables(summaries[0], table_format);
+  } else if (compare) {
     const std::vector<std::string> metrics =
         metric == "all" ? std::vector<std::string>{"recognition_rate", "pose_success_rate",
                                                    "rot_err_deg", "trans_err_mm", "time_ms.feature"}
@@ -382,10 +455,50 @@ int Report(const std::vector<std::string>& runs, bool compare, const std::string
       std::cout << CompareTable(summaries[0], summaries[1], table_format, m);
     }
   } else if (metric == "all") {
-    std::cout << SummaryReport(summaries[0], table_format);
+    std::cout << SummaryReport(summaries[0], table_format, table_options);
   } else {
-    std::cout << SummaryTable(summaries[0], table_format, metric);
+    std::cout << SummaryTable(summaries[0], table_format, metric, table_options);
   }
+  return kExitOk;
+}
+
+struct PlanArguments {
+  std::string config;
+  std::vector<std::string> overrides;
+  std::string from;  // an earlier run's folder or summary.json
+  double detect = 0, rate = std::nan(""), power = 0.8;
+  int threads = 0;
+};
+
+// `evalrun plan CONFIG`: the run's size, time and power before it runs.
+int Plan(const PlanArguments& args) {
+  if (!(args.detect >= 0 && args.detect < 1))
+    throw InputError(
+        fmt::format("--detect: expected a difference in [0, 1), found {}", args.detect));
+  if (!std::isnan(args.rate) && !(args.rate > 0 && args.rate <= 1))
+    throw InputError(fmt::format("--rate: expected a rate in (0, 1], found {}", args.rate));
+  if (!(args.power >= 0.5 && args.power <= 0.99))
+    throw InputError(fmt::format("--power: expected 0.5 to 0.99, found {}", args.power));
+  const int max_threads = kMaxThreadsPerCore * ResolveThreadCount(0);
+  if (args.threads < 0 || args.threads > max_threads)
+    throw InputError(fmt::format("--threads: expected 0..{}, found {}", max_threads, args.threads));
+  const Experiment experiment = LoadExperiment(args.config, args.overrides);
+  const Catalog catalog = LoadCatalog(experiment.dataset_path, experiment.options.objects);
+  // The earlier run: --from, else the config's own results folder when it has a summary.
+  const std::string folder = !experiment.options.output.folder.empty()
+                                 ? experiment.options.output.folder
+                                 : "results/" + experiment.options.name;
+  const std::string from = !args.from.empty() ? SummaryPath(args.from) : folder + "/summary.json";
+  nlohmann::json previous;
+  const bool have_previous = !args.from.empty() || FileExists(from);
+  if (have_previous) previous = LoadSummary(from);
+  PlanQuestion question;
+  question.detect = args.detect;
+  question.rate = args.rate;
+  question.power = args.power;
+  question.threads = ResolveThreadCount(args.threads);
+  std::cout << PlanReport(experiment, catalog.objects.size(), have_previous ? &previous : nullptr,
+                          from, question);
   return kExitOk;
 }
 
@@ -508,6 +621,13 @@ int Merge(const std::vector<std::string>& folders, const std::string& out, bool 
   manifest["test_cases"] = test_cases;
   manifest["merged_at"] = UtcNowIso8601();
   WriteFileAtomic(out + "/manifest.json", manifest.dump(2) + "\n");
+  if (experiment.options.output.html) {
+    try {
+      WriteHtml(out, out + "/report", experiment.options.output.gallery);
+    } catch (const InputError& e) {
+      Log(LogLevel::kWarning, "report: no HTML report: {}", e.what());
+    }
+  }
   if (!quiet) PrintSummaryTables(summary, out);
   return kExitOk;
 }
@@ -564,7 +684,7 @@ int Main(int argc, char** argv) {
   ConfigureAllocatorForThroughput();
   // `evalrun CONFIG ...` is `evalrun run CONFIG ...`.
   std::vector<std::string> arguments(argv + 1, argv + argc);
-  static const char* kSubcommands[] = {"run", "render", "report", "merge", "show", "list"};
+  static const char* kSubcommands[] = {"run", "render", "report", "merge", "show", "list", "plan"};
   if (!arguments.empty() && arguments[0][0] != '-' &&
       std::find(std::begin(kSubcommands), std::end(kSubcommands), arguments[0]) ==
           std::end(kSubcommands)) {
@@ -599,6 +719,11 @@ int Main(int argc, char** argv) {
                   "summary.json: exit 1 if one fell by more than --tolerance");
   run->add_option("--tolerance", run_args.tolerance,
                   "largest allowed drop of a rate for --check, as a fraction (default 0.02)");
+  run->add_option("--junit", run_args.junit,
+                  "with --check: also write the comparison as JUnit XML (one test case per row "
+                  "and rate) for GitLab, Jenkins or GitHub");
+  run->add_option("--summary-md", run_args.summary_md,
+                  "with --check: also write a short Markdown summary of the comparison");
 
   RenderArguments render_args;
   CLI::App* render = app.add_subcommand("render", "render one view of one object to files");
@@ -614,29 +739,60 @@ int Main(int argc, char** argv) {
                      "take camera, lighting and render settings from a config");
   render->add_option("--set", render_args.overrides, "override a config value: key.path=value");
 
-  std::vector<std::string> report_runs;
-  std::string report_format = "md", report_metric = "recognition_rate";
-  bool report_compare = false;
+  ReportArguments report_args;
   CLI::App* report = app.add_subcommand("report", "print a finished run's paper-style table");
   report
-      ->add_option("runs", report_runs, "results folder (or its summary.json); two with --compare")
+      ->add_option("runs", report_args.runs,
+                   "results folder (or its summary.json); two with --compare")
       ->required();
-  report->add_flag("--compare", report_compare,
+  report->add_flag("--compare", report_args.compare,
                    "put two runs side by side: the second's values and their change");
-  report->add_option("--format", report_format, "md | latex | csv");
-  bool report_by_object = false;
-  report->add_flag("--by-object", report_by_object,
+  report->add_option("--format", report_args.format, "md | latex | csv");
+  report->add_flag("--by-object", report_args.by_object,
                    "one column per object (after the sweep's): regrouped from trials.csv");
-  bool report_confusion = false;
-  report->add_flag("--confusion", report_confusion,
+  report->add_flag("--confusion", report_args.confusion,
                    "per pipeline and condition, a confusion matrix: true x predicted object "
                    "(from trials.csv)");
+  report->add_flag("--pairwise", report_args.pairwise,
+                   "per condition, the matrix of Holm-adjusted McNemar p-values between the "
+                   "pipelines (recognition and pose success)");
+  report->add_flag("--html", report_args.html,
+                   "write a self-contained HTML report (index.html and its gallery images) of the "
+                   "run: tables, plots, confusions, failure gallery, every trial");
+  report->add_option("--out", report_args.out, "with --html: its folder (default RUN/report)");
+  report->add_option("--gallery", report_args.gallery,
+                     "with --html: trials per pipeline in the failure gallery (default 8)");
+  report->add_option("--intervals", report_args.intervals,
+                     "how cells show their confidence intervals: pm (83.3 ±9.3, the default), "
+                     "bounds (83.3 [74.0, 90.0]) or none");
+  report->add_option("--layout", report_args.layout,
+                     "auto (the default: a table per descriptor with two or more sweep axes, "
+                     "the first axis (or the object) as rows), columns (every condition a "
+                     "column) or grid");
   report->add_option(
-      "--metric", report_metric,
+      "--metric", report_args.metric,
       "recognition_rate, pose_success_rate, rot_err_deg[.mean|.median|.rmse], "
       "trans_err_mm[...], yaw_err_deg[...], yaw_within_30_rate, yaw_mirror_rate, loc_rate, "
       "localisation.winnr|winsz|int, add_mm[...], time_ms.feature|match|pose|render, "
       "or all");
+
+  PlanArguments plan_args;
+  CLI::App* plan = app.add_subcommand(
+      "plan", "print a config's size, estimated time and the differences it can detect");
+  plan->add_option("config", plan_args.config, "experiment config (JSON or YAML)")->required();
+  plan->add_option("--set", plan_args.overrides, "override a config value: key.path=value");
+  plan->add_option("--detect", plan_args.detect,
+                   "a difference of recognition rates to detect (0.05 = 5 points): the test "
+                   "cases per condition it needs");
+  plan->add_option(
+      "--rate", plan_args.rate,
+      "the rate the difference is below (default: the earlier run's median, else 0.8)");
+  plan->add_option("--power", plan_args.power, "chance of detecting it (default 0.8)");
+  plan->add_option("--from", plan_args.from,
+                   "an earlier run (folder or summary.json) for times and rates (default: the "
+                   "config's results folder, when it has a summary)");
+  plan->add_option("--threads", plan_args.threads,
+                   "workers of the time estimate (0: one per core)");
 
   std::vector<std::string> merge_folders;
   std::string merge_out;
@@ -673,10 +829,9 @@ int Main(int argc, char** argv) {
     return Run(run_args, JoinArguments(argc, argv));
   }
   if (render->parsed()) return Render(render_args);
-  if (report->parsed())
-    return Report(report_runs, report_compare, report_format, report_metric, report_by_object,
-                  report_confusion);
+  if (report->parsed()) return Report(report_args);
   if (merge->parsed()) return Merge(merge_folders, merge_out, merge_quiet);
+  if (plan->parsed()) return Plan(plan_args);
   if (show->parsed()) return Show(show_folder, show_trial, show_out);
   if (list_what == "options") {
     PrintOptionDocs();

@@ -79,12 +79,16 @@ RowSummary AggregateTrials(const std::vector<TrialScore>& trials, int max_k) {
   row.pose_success_rate = Rate(row.n_pose_ok, row.n_trials);
   row.pose_success_rate_of_correct = Rate(row.n_pose_ok, row.n_correct);
   for (size_t count : in_top_k) row.top_k_rates.push_back(Rate(count, row.n_trials));
-  row.rot_err_deg = Summarize(std::move(rot));
-  row.trans_err_mm = Summarize(std::move(trans));
-  row.yaw_err_deg = Summarize(std::move(yaw));
-  row.add_mm = Summarize(std::move(add));
-  row.adds_mm = Summarize(std::move(adds));
+  row.n_top_k = in_top_k;
+  for (std::vector<double>* values : {&rot, &trans, &yaw, &add, &adds})
+    std::sort(values->begin(), values->end());
+  row.rot_err_deg = Summarize(rot);
+  row.trans_err_mm = Summarize(trans);
+  row.yaw_err_deg = Summarize(yaw);
+  row.add_mm = Summarize(add);
+  row.adds_mm = Summarize(adds);
   row.add_or_adds_mm = Summarize(std::move(add_or_adds));
+  row.values = {std::move(rot), std::move(trans), std::move(yaw), std::move(add), std::move(adds)};
   return row;
 }
 

@@ -45,6 +45,7 @@ struct RowSummary {
   double pose_success_rate = std::numeric_limits<double>::quiet_NaN();  // n_pose_ok / n_trials
   double pose_success_rate_of_correct = std::numeric_limits<double>::quiet_NaN();  // / n_correct
   std::vector<double> top_k_rates;  // [k - 1]: the top-k recognition rate, k = 1 .. max_k
+  std::vector<size_t> n_top_k;      // [k - 1]: trials with the true object among the top k
 
   // Lower is better; over the n_pose_scored trials, skipping NaN values (ADD without model
   // points; a degenerate estimated pose, which never counts as pose_ok either).
@@ -54,6 +55,11 @@ struct RowSummary {
   ErrorStats add_mm;
   ErrorStats adds_mm;
   ErrorStats add_or_adds_mm;
+
+  // The values behind the error statistics, sorted ascending (for their bootstrap intervals).
+  struct Values {
+    std::vector<double> rot_err_deg, trans_err_mm, yaw_err_deg, add_mm, adds_mm;
+  } values;
 };
 
 RowSummary AggregateTrials(const std::vector<TrialScore>& trials, int max_k = 1);

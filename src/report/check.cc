@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "config/document.h"
+#include "report/outcomes.h"
 #include "report/summary_tables.h"
 #include "report/table.h"
 #include "util/error.h"
@@ -35,6 +36,45 @@ double Rate(const json& row, const std::string& metric, const std::string& sourc
 
 std::string Percent(double rate) {
   return std::isnan(rate) ? "–" : fmt::format("{:.1f}%", 100 * rate);
+}
+
+// How sure the change of one rate is (CompareRates).
+void MeasureChange(const json& base, const json& run, const std::string& baseline_path,
+                   double confidence, RateChange* change) {
+  const RateChangeStats stats = CompareRates(base, run, change->metric == "recognition_rate",
+                                             confidence, baseline_path, "summary of the run");
+  change->change = stats.change;
+  change->paired = stats.paired;
+  change->p = stats.p;
+}
+
+std::string PointsInterval(const Interval& interval) {
+  if (std::isnan(interval.low)) return "–";
+  return fmt::format("[{:+.1f}, {:+.1f}] pp", 100 * interval.low, 100 * interval.high);
+}
+
+std::string PValue(const RateChange& change) {
+  return change.paired ? fmt::format("{:.2g}", change.p) : std::string("unpaired");
+}
+
+// The regressions or improvements as a Markdown table.
+std::string ChangeTable(const std::vector<RateChange>& changes, double confidence) {
+  Table table;
+  table.header = {"descriptor",
+                  "condition",
+                  "metric",
+                  "baseline",
+                  "current",
+                  "change",
+                  fmt::format("{:g} % interval", 100 * confidence),
+                  "McNemar p"};
+  table.right_align = {false, false, false, true, true, true, true, true};
+  for (const RateChange& r : changes)
+    table.AddRow({r.descriptor, r.condition, r.metric, Percent(r.baseline), Percent(r.current),
+                  std::isnan(r.current) ? std::string("no scored trials")
+                                        : fmt::format("{:+.1f} pp", 100 * (r.current - r.baseline)),
+                  PointsInterval(r.change), PValue(r)});
+  return ToMarkdown(table);
 }
 
 }  // namespace
@@ -79,6 +119,13 @@ CheckResult CheckAgainstBaseline(const json& current, const json& baseline,
                       baseline_path, RowName(run_rows[j]), j));
 
   CheckResult result;
+  if (const auto statistics = current.find("statistics");
+      statistics != current.end() && statistics->is_object()) {
+    const auto confidence = statistics->find("confidence");
+    if (confidence != statistics->end() && confidence->is_number() &&
+        confidence->get<double>() >= 0.5 && confidence->get<double>() <= 0.999)
+      result.confidence = confidence->get<double>();
+  }
   for (size_t i = 0; i < base_rows.size(); ++i) {
     const json& base = base_rows[i];
     const json& run = run_rows[partner[i]];
@@ -87,8 +134,14 @@ CheckResult CheckAgainstBaseline(const json& current, const json& baseline,
       const double now = Rate(run, metric, "summary of the run", partner[i]);
       if (std::isnan(before)) continue;  // nothing was scored then: nothing to hold the run to
       ++result.compared;
-      Regression change{base["descriptor"].get<std::string>(),
-                        ConditionLabel(base["condition"], axis_order), metric, before, now};
+      RateChange change;
+      change.descriptor = base["descriptor"].get<std::string>();
+      change.condition = ConditionLabel(base["condition"], axis_order);
+      change.metric = metric;
+      change.baseline = before;
+      change.current = now;
+      MeasureChange(base, run, baseline_path, result.confidence, &change);
+      result.rates.push_back(change);
       if (std::isnan(now) || before - now > options.tolerance + kSlack)
         result.regressions.push_back(std::move(change));
       else if (now - before > options.tolerance + kSlack)
@@ -96,18 +149,63 @@ CheckResult CheckAgainstBaseline(const json& current, const json& baseline,
     }
   }
 
-  if (!result.regressions.empty()) {
-    Table table;
-    table.header = {"descriptor", "condition", "metric", "baseline", "current", "change"};
-    table.right_align = {false, false, false, true, true, true};
-    for (const Regression& r : result.regressions)
-      table.AddRow({r.descriptor, r.condition, r.metric, Percent(r.baseline), Percent(r.current),
-                    std::isnan(r.current)
-                        ? std::string("no scored trials")
-                        : fmt::format("{:+.1f} pp", 100 * (r.current - r.baseline))});
-    result.table = ToMarkdown(table);
-  }
+  if (!result.regressions.empty())
+    result.table = ChangeTable(result.regressions, result.confidence);
   return result;
+}
+
+std::string CheckJUnitXml(const CheckResult& result, const std::string& experiment,
+                          const std::string& baseline_path, double tolerance) {
+  std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  out += fmt::format(
+      "<testsuites><testsuite name=\"evalrun check {}\" tests=\"{}\" failures=\"{}\" "
+      "errors=\"0\">\n",
+      XmlEscape(experiment), result.rates.size(), result.regressions.size());
+  for (const RateChange& rate : result.rates) {
+    out += fmt::format("  <testcase classname=\"{}.{}\" name=\"{} {}\">\n", XmlEscape(experiment),
+                       XmlEscape(rate.descriptor), XmlEscape(rate.condition), rate.metric);
+    const bool fell = std::isnan(rate.current) || rate.baseline - rate.current > tolerance + kSlack;
+    const std::string detail = fmt::format(
+        "{} {} {}: baseline {}, current {}, change {} (interval {}, McNemar p {})", rate.descriptor,
+        rate.condition, rate.metric, Percent(rate.baseline), Percent(rate.current),
+        std::isnan(rate.current) ? std::string("none")
+                                 : fmt::format("{:+.1f} pp", 100 * (rate.current - rate.baseline)),
+        PointsInterval(rate.change), PValue(rate));
+    if (fell)
+      out += fmt::format(
+          "    <failure message=\"fell by more than {:g} pp against {}\">{}</failure>\n",
+          100 * tolerance, XmlEscape(baseline_path), XmlEscape(detail));
+    else
+      out += fmt::format("    <system-out>{}</system-out>\n", XmlEscape(detail));
+    out += "  </testcase>\n";
+  }
+  return out + "</testsuite></testsuites>\n";
+}
+
+std::string CheckMarkdown(const CheckResult& result, const std::string& baseline_path,
+                          double tolerance) {
+  std::string out =
+      result.regressions.empty()
+          ? fmt::format(
+                "### evalrun check passed\n\n{} rates compared with `{}`: none fell by "
+                "more than {:g} points.\n",
+                result.compared, baseline_path, 100 * tolerance)
+          : fmt::format(
+                "### evalrun check FAILED\n\n{} of {} rates fell by more than {:g} points "
+                "against `{}`.\n",
+                result.regressions.size(), result.compared, 100 * tolerance, baseline_path);
+  if (!result.regressions.empty())
+    out += "\nFell:\n\n" + ChangeTable(result.regressions, result.confidence);
+  if (!result.improvements.empty())
+    out += "\nRose (the baseline may be refreshed):\n\n" +
+           ChangeTable(result.improvements, result.confidence);
+  if (!result.regressions.empty() || !result.improvements.empty())
+    out += fmt::format(
+        "\nThe interval is the change's {:g} % interval; McNemar p tests the same test cases "
+        "in both runs (\"unpaired\" when the baseline has no per-trial outcomes). An interval "
+        "that holds 0 is a change the test cases cannot tell from noise.\n",
+        100 * result.confidence);
+  return out;
 }
 
 json LoadSummary(const std::string& path) {

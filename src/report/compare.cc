@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "report/outcomes.h"
 #include "report/table.h"
 
 namespace evalrun {
@@ -49,6 +50,19 @@ std::string CompareTable(const nlohmann::json& before, const nlohmann::json& aft
       &columns);
   const double scale = info.is_rate ? 100.0 : 1.0;
   const SummaryRows before_rows(before), after_rows(after);
+  // Rates with counts get the change's interval, paired when both runs hold outcomes of the
+  // same test cases (the second run's confidence, else 95 %).
+  double confidence = 0.95;
+  if (const auto statistics = after.find("statistics");
+      statistics != after.end() && statistics->is_object())
+    confidence = std::clamp(NumberOr(*statistics, "confidence", 0.95), 0.5, 0.999);
+  auto change_stats = [&](const std::string& descriptor, const SummaryColumn& column) {
+    const nlohmann::json* a = before_rows.Find(descriptor, column.condition);
+    const nlohmann::json* b = after_rows.Find(descriptor, column.condition);
+    if (!info.paired || a == nullptr || b == nullptr) return RateChangeStats{};
+    return CompareRates(*a, *b, info.name == "recognition_rate", confidence, "first run",
+                        "second run");
+  };
   auto value = [&](const nlohmann::json& summary, const std::string& descriptor,
                    const SummaryColumn& column) {
     const nlohmann::json* row =
@@ -58,25 +72,30 @@ std::string CompareTable(const nlohmann::json& before, const nlohmann::json& aft
 
   Table table;
   if (format == TableFormat::kCsv) {
-    table.header = {"descriptor", "condition", "before", "after", "delta"};
+    table.header = {"descriptor", "condition", "before",     "after",
+                    "delta",      "delta_low", "delta_high", "p"};
     for (const std::string& descriptor : descriptors) {
       for (const SummaryColumn& column : columns) {
         const double a = value(before, descriptor, column) / scale;
         const double b = value(after, descriptor, column) / scale;
+        const RateChangeStats stats = change_stats(descriptor, column);
         auto cell = [](double v) { return std::isnan(v) ? std::string() : fmt::format("{}", v); };
-        table.AddRow({descriptor, column.label, cell(a), cell(b), cell(b - a)});
+        table.AddRow({descriptor, column.label, cell(a), cell(b), cell(b - a),
+                      cell(stats.change.low), cell(stats.change.high), cell(stats.p)});
       }
     }
     return ToCsv(table);
   }
-  const bool latex = format == TableFormat::kLatex;
+  const bool latex = format == TableFormat::kLatex, html = format == TableFormat::kHtml;
   const std::string dash = latex ? "--" : "\u2013";
   table.header = {"descriptor"};
   for (const SummaryColumn& column : columns) table.header.push_back(column.label);
   table.right_align.assign(table.header.size(), true);
   table.right_align[0] = false;
   for (const std::string& descriptor : descriptors) {
-    std::vector<std::string> cells{latex ? LatexEscape(descriptor) : descriptor};
+    std::vector<std::string> cells{latex  ? LatexEscape(descriptor)
+                                   : html ? XmlEscape(descriptor)
+                                          : descriptor};
     for (const SummaryColumn& column : columns) {
       const double a = value(before, descriptor, column);
       const double b = value(after, descriptor, column);
@@ -85,11 +104,28 @@ std::string CompareTable(const nlohmann::json& before, const nlohmann::json& aft
         continue;
       }
       const double delta = b - a;
-      std::string cell = fmt::format("{:.{}f} ({:+.{}f})", b, info.decimals, delta, info.decimals);
-      if (std::abs(delta) > highlight) cell = latex ? "\\textbf{" + cell + "}" : "**" + cell + "**";
+      const RateChangeStats stats = change_stats(descriptor, column);
+      std::string sure;  // the change's interval (in points) and, paired, McNemar's p
+      if (!std::isnan(stats.change.low))
+        sure = fmt::format(" [{:+.{}f}, {:+.{}f}]{}", 100 * stats.change.low, info.decimals,
+                           100 * stats.change.high, info.decimals,
+                           stats.paired ? fmt::format(", p {:.2g}", stats.p) : std::string());
+      std::string cell =
+          fmt::format("{:.{}f} ({:+.{}f}{})", b, info.decimals, delta, info.decimals, sure);
+      // A rate with an interval stands out when the interval leaves out 0: a change the test
+      // cases can tell from chance. Other values: when the change passes `highlight`.
+      const bool stands_out = std::isnan(stats.change.low)
+                                  ? std::abs(delta) > highlight
+                                  : stats.change.low > 0 || stats.change.high < 0;
+      if (stands_out)
+        cell = latex ? "\\textbf{" + cell + "}" : html ? "<b>" + cell + "</b>" : "**" + cell + "**";
       cells.push_back(cell);
     }
     table.AddRow(std::move(cells));
+  }
+  if (html) {
+    for (std::string& label : table.header) label = XmlEscape(label);
+    return ToHtml(table);
   }
   if (!latex) return ToMarkdown(table);
   std::string out =

@@ -15,8 +15,11 @@ namespace evalrun {
 // Descriptors as rows (the first run's order, then any only the second has), conditions as
 // columns (likewise). A cell is "after (+delta)": rates in percent and their change in
 // percentage points, errors and times in their units; "–" where either run lacks the row or
-// the value. Markdown bolds every change beyond `highlight` (in the metric's shown unit: points
-// for rates) in either direction. CSV: descriptor, condition, before, after, delta, raw numbers.
+// the value. Recognition and pose success rates add the change's interval (CompareRates, at
+// the second run's statistics.confidence) and, when the runs share test cases, McNemar's p:
+// "85.0 (+5.0 [+1.2, +8.9], p 0.016)", bold when the interval leaves out 0. Other metrics are
+// bold when the change passes `highlight` (in the metric's shown unit) in either direction.
+// CSV: descriptor, condition, before, after, delta, delta_low, delta_high, p, raw numbers.
 std::string CompareTable(const nlohmann::json& before, const nlohmann::json& after,
                          TableFormat format, const std::string& metric = "recognition_rate",
                          double highlight = 2.0);

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "report/summary_tables.h"
+#include "report/table.h"
 #include "util/error.h"
 #include "util/files.h"
 
@@ -26,29 +27,6 @@ constexpr int kShapes = 4;  // circle, square, triangle, diamond
 // Canvas layout in px: the legend sits right of the plot area so it never hides data.
 constexpr double kWidth = 760, kLeft = 70, kRight = 560, kTop = 40, kLegendX = 580;
 constexpr double kMinHeight = 420, kBottomMargin = 60, kLegendRow = 18;
-
-std::string Xml(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 // 1, 2 or 5 times a power of ten near `rough`: tick steps a reader can add up.
 double NiceStep(double rough) {
@@ -103,6 +81,7 @@ struct Series {
   std::string name;
   size_t descriptor = 0, combination = 0;
   std::vector<std::pair<double, double>> points;  // (x, y) in data units, finite only
+  std::vector<std::pair<double, double>> bars;    // per point: its interval, NaN without
 };
 
 }  // namespace
@@ -144,9 +123,13 @@ std::string PlotSvg(const json& summary, const std::string& metric, const std::s
         json condition = combinations[c].condition;
         condition[axis_key] = x;  // a double; it finds an integer 2 as well
         const json* row = rows.Find(descriptors[d], condition);
-        const double y = row ? MetricValue(*row, info) * (info.is_rate ? 100.0 : 1.0)
-                             : std::numeric_limits<double>::quiet_NaN();
-        if (std::isfinite(y)) s.points.emplace_back(x, y);
+        const double scale = info.is_rate ? 100.0 : 1.0;
+        const double y =
+            row ? MetricValue(*row, info) * scale : std::numeric_limits<double>::quiet_NaN();
+        if (!std::isfinite(y)) continue;
+        s.points.emplace_back(x, y);
+        const auto [low, high] = MetricInterval(*row, info);
+        s.bars.emplace_back(low * scale, high * scale);  // NaN without an interval
       }
       series.push_back(std::move(s));
     }
@@ -160,8 +143,11 @@ std::string PlotSvg(const json& summary, const std::string& metric, const std::s
   double y_lo = 0, y_hi = 100;
   if (!info.is_rate) {
     double y_max = 0;
-    for (const Series& s : series)
+    for (const Series& s : series) {
       for (const auto& p : s.points) y_max = std::max(y_max, p.second);
+      for (const auto& bar : s.bars)
+        if (std::isfinite(bar.second)) y_max = std::max(y_max, bar.second);
+    }
     if (y_max <= 0) y_max = 1;
     const double step = NiceStep(y_max * 1.05 / 5);
     y_hi = std::ceil(y_max * 1.05 / step) * step;
@@ -187,7 +173,7 @@ std::string PlotSvg(const json& summary, const std::string& metric, const std::s
   out += fmt::format(
       "<text x=\"{:.1f}\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">{}</text>\n",
       (kLeft + kRight) / 2,
-      Xml((experiment.empty() ? "" : experiment + ": ") + info.title + " vs " + axis_name));
+      XmlEscape((experiment.empty() ? "" : experiment + ": ") + info.title + " vs " + axis_name));
 
   // Grid, ticks and tick labels.
   out += "<g stroke=\"#e0e0e0\" stroke-width=\"1\">\n";
@@ -213,11 +199,11 @@ std::string PlotSvg(const json& summary, const std::string& metric, const std::s
         "<text x=\"{3:.1f}\" y=\"{4:.1f}\" text-anchor=\"end\">{5:g}</text>\n",
         kLeft - 5, py(t), kLeft, kLeft - 8, py(t) + 4, t);
   out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n",
-                     (kLeft + kRight) / 2, bottom + 40, Xml(axis_key));
+                     (kLeft + kRight) / 2, bottom + 40, XmlEscape(axis_key));
   out += fmt::format(
       "<text x=\"18\" y=\"{0:.1f}\" text-anchor=\"middle\" transform=\"rotate(-90 18 {0:.1f})\">"
       "{1}</text>\n",
-      (kTop + bottom) / 2, Xml(info.title));
+      (kTop + bottom) / 2, XmlEscape(info.title));
 
   // Lines, markers, legend.
   for (size_t i = 0; i < series.size(); ++i) {
@@ -227,6 +213,16 @@ std::string PlotSvg(const json& summary, const std::string& metric, const std::s
     const int shape = static_cast<int>(s.combination % kShapes);
     const std::string dash_attr =
         *dash ? fmt::format(" stroke-dasharray=\"{}\"", dash) : std::string();
+    // Error bars first, under the lines: each point's confidence interval, capped.
+    for (size_t p = 0; p < s.bars.size(); ++p) {
+      const auto [low, high] = s.bars[p];
+      if (!std::isfinite(low) || !std::isfinite(high)) continue;
+      const double x = px(s.points[p].first);
+      out += fmt::format(
+          "<path d=\"M{0:.1f},{1:.1f}V{2:.1f}M{3:.1f},{1:.1f}H{4:.1f}M{3:.1f},{2:.1f}H{4:.1f}\" "
+          "stroke=\"{5}\" stroke-opacity=\"0.55\" stroke-width=\"1.2\" fill=\"none\"/>\n",
+          x, py(low), py(high), x - 3, x + 3, colour);
+    }
     if (!s.points.empty()) {
       std::string points;
       for (const auto& [x, y] : s.points)
@@ -243,34 +239,40 @@ std::string PlotSvg(const json& summary, const std::string& metric, const std::s
         kLegendX, ly, kLegendX + 24, ly, colour, dash_attr);
     out += Marker(shape, kLegendX + 12, ly, colour);
     out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\">{}{}</text>\n", kLegendX + 30, ly + 4,
-                       Xml(s.name), s.points.empty() ? " (no data)" : "");
+                       XmlEscape(s.name), s.points.empty() ? " (no data)" : "");
   }
   return out + "</svg>\n";
 }
 
-std::vector<std::string> WritePlots(const json& summary, const std::string& folder) {
+std::vector<PlotSpec> SummaryPlots(const json& summary) {
   CheckSummaryShape(summary, "summary");
-  std::vector<std::string> written;
+  std::vector<PlotSpec> plots;
   const std::vector<std::string> keys = SweepKeys(summary);
   const std::vector<std::string> names = AxisNames(keys);
+  std::vector<std::string> metrics = {"recognition_rate", "pose_success_rate", "rot_err_deg",
+                                      "trans_err_mm"};
+  // Recorded on request only (metrics.truth_distance): the VCSH paper's Fig. 11.
+  const json& rows = summary.at("rows");
+  if (std::any_of(rows.begin(), rows.end(),
+                  [](const json& row) { return row.contains("truth_distance"); }))
+    metrics.push_back("truth_distance");
   for (size_t a = 0; a < keys.size(); ++a) {
     if (!IsNumeric(*FindAxis(summary, keys[a]))) continue;
     std::string file_axis = names[a];
     for (char& c : file_axis)
       if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.') c = '_';
-    std::vector<std::string> metrics = {"recognition_rate", "pose_success_rate", "rot_err_deg",
-                                        "trans_err_mm"};
-    // Recorded on request only (metrics.truth_distance): the VCSH paper's Fig. 11.
-    const json& rows = summary.at("rows");
-    if (std::any_of(rows.begin(), rows.end(),
-                    [](const json& row) { return row.contains("truth_distance"); }))
-      metrics.push_back("truth_distance");
-    for (const std::string& metric : metrics) {
-      const std::string path =
-          (folder.empty() ? "" : folder + "/") + metric + "_vs_" + file_axis + ".svg";
-      WriteFileAtomic(path, PlotSvg(summary, metric, keys[a]));
-      written.push_back(path);
-    }
+    for (const std::string& metric : metrics)
+      plots.push_back({metric, keys[a], metric + "_vs_" + file_axis + ".svg"});
+  }
+  return plots;
+}
+
+std::vector<std::string> WritePlots(const json& summary, const std::string& folder) {
+  std::vector<std::string> written;
+  for (const PlotSpec& plot : SummaryPlots(summary)) {
+    const std::string path = (folder.empty() ? "" : folder + "/") + plot.file;
+    WriteFileAtomic(path, PlotSvg(summary, plot.metric, plot.axis_key));
+    written.push_back(path);
   }
   return written;
 }

@@ -10,12 +10,16 @@
 #include <fmt/format.h>
 
 #include "metrics/aggregate.h"
+#include "report/outcomes.h"
 #include "report/plots.h"
 #include "report/summary_tables.h"
 #include "report/table.h"
 #include "runner/scene_source.h"
+#include "stats/intervals.h"
+#include "stats/significance.h"
 #include "util/error.h"
 #include "util/files.h"
+#include "util/random.h"
 
 namespace evalrun {
 namespace {
@@ -201,6 +205,67 @@ nlohmann::json TimeJson(std::vector<double> values) {
   return {{"mean", Json(stats.mean)}, {"median", Json(stats.median)}, {"p95", Json(stats.p95)}};
 }
 
+nlohmann::json IntervalJson(const Interval& interval) {
+  if (std::isnan(interval.low)) return nullptr;
+  return nlohmann::json::array({interval.low, interval.high});
+}
+
+// The intervals of one summary row: Wilson for rates, the seeded bootstrap for means and
+// medians (its seed from the experiment's, the row's and the value's names, so every interval
+// is a function of its values alone, whatever the shard or thread that scored them).
+class RowIntervals {
+ public:
+  RowIntervals(const SummaryPlan& plan, std::string row_name)
+      : plan_(plan), row_name_(std::move(row_name)) {}
+
+  // Null for an empty whole, and for a part beyond it (rows read back from an edited
+  // trials.csv can say pose_ok without correct).
+  nlohmann::json Rate(size_t part, size_t whole) const {
+    if (part > whole) return nullptr;
+    return IntervalJson(WilsonInterval(part, whole, plan_.confidence));
+  }
+  // The intervals of the aggregated rates and errors into `row`: the *_ci of every rate
+  // AggregateTrials counts, mean_ci and median_ci of every error.
+  void AddTo(const RowSummary& s, size_t correct_and_posed, nlohmann::json* row) const {
+    (*row)["recognition_rate_ci"] = Rate(s.n_correct, s.n_trials);
+    (*row)["pose_success_rate_ci"] = Rate(s.n_pose_ok, s.n_trials);
+    (*row)["pose_success_rate_of_correct_ci"] = Rate(correct_and_posed, s.n_correct);
+    nlohmann::json top_k = nlohmann::json::array();
+    for (size_t count : s.n_top_k) top_k.push_back(Rate(count, s.n_trials));
+    (*row)["top_k_rates_ci"] = std::move(top_k);
+    AddBootstrap(s.values.rot_err_deg, "rot_err_deg", &(*row)["rot_err_deg"]);
+    AddBootstrap(s.values.trans_err_mm, "trans_err_mm", &(*row)["trans_err_mm"]);
+    AddBootstrap(s.values.yaw_err_deg, "yaw_err_deg", &(*row)["yaw_err_deg"]);
+    AddBootstrap(s.values.add_mm, "add_mm", &(*row)["add_mm"]);
+    AddBootstrap(s.values.adds_mm, "adds_mm", &(*row)["adds_mm"]);
+  }
+  // mean_ci and median_ci of `values` into `stats` (a StatsJson / TimeJson object).
+  void AddBootstrap(const std::vector<double>& values, const char* name,
+                    nlohmann::json* stats) const {
+    for (const auto& [key, statistic] :
+         {std::pair{"mean_ci", Statistic::kMean}, std::pair{"median_ci", Statistic::kMedian}})
+      (*stats)[key] = IntervalJson(
+          BootstrapInterval(values, statistic, plan_.bootstrap, plan_.confidence,
+                            DeriveSeed(plan_.seed, {"bootstrap", row_name_, name, key})));
+  }
+
+ private:
+  const SummaryPlan& plan_;
+  std::string row_name_;
+};
+
+// A group's outcomes in trial order.
+std::vector<TrialOutcome> Outcomes(const std::vector<const TrialRow*>& group) {
+  std::vector<TrialOutcome> outcomes;
+  for (const TrialRow* row : group) {
+    const TrialScore score = row->Score();
+    outcomes.push_back({row->trial, score.correct, score.pose_ok});
+  }
+  std::sort(outcomes.begin(), outcomes.end(),
+            [](const TrialOutcome& a, const TrialOutcome& b) { return a.trial < b.trial; });
+  return outcomes;
+}
+
 nlohmann::json ConditionJson(const std::vector<SweepAxis>& sweep,
                              const std::vector<nlohmann::json>& values) {
   nlohmann::json condition = nlohmann::json::object();
@@ -241,6 +306,43 @@ std::vector<std::vector<const TrialRow*>> GroupTrials(
   return groups;
 }
 
+// summary.json's "pairwise": per condition and rate, every pair of rows with shared trials,
+// McNemar's exact p and Holm's adjustment over the condition's pairs.
+nlohmann::json PairwiseJson(const SummaryPlan& plan,
+                            const std::vector<std::vector<nlohmann::json>>& conditions,
+                            const std::vector<std::vector<TrialOutcome>>& outcomes) {
+  const size_t descriptors = plan.descriptors.size();
+  nlohmann::json pairwise = nlohmann::json::array();
+  for (size_t c = 0; c < conditions.size(); ++c)
+    for (const auto& [metric, field] : {std::pair{"recognition_rate", &TrialOutcome::correct},
+                                        std::pair{"pose_success_rate", &TrialOutcome::pose_ok}}) {
+      nlohmann::json pairs = nlohmann::json::array();
+      std::vector<double> p_values;
+      for (size_t a = 0; a < descriptors; ++a)
+        for (size_t b = a + 1; b < descriptors; ++b) {
+          const PairedCounts counts =
+              PairOutcomes(outcomes[c * descriptors + a], outcomes[c * descriptors + b], field);
+          if (counts.n() == 0) continue;
+          p_values.push_back(McNemarExactP(counts.first_only, counts.second_only));
+          pairs.push_back({{"first", plan.descriptors[a]},
+                           {"second", plan.descriptors[b]},
+                           {"n", counts.n()},
+                           {"both", counts.both},
+                           {"first_only", counts.first_only},
+                           {"second_only", counts.second_only},
+                           {"neither", counts.neither},
+                           {"p", p_values.back()}});
+        }
+      if (pairs.empty()) continue;
+      const std::vector<double> adjusted = HolmAdjust(p_values);
+      for (size_t i = 0; i < pairs.size(); ++i) pairs[i]["p_holm"] = adjusted[i];
+      pairwise.push_back({{"condition", ConditionJson(plan.sweep, conditions[c])},
+                          {"metric", metric},
+                          {"pairs", std::move(pairs)}});
+    }
+  return pairwise;
+}
+
 }  // namespace
 
 SummaryPlan SummaryPlan::Of(const Experiment& experiment, const std::vector<TrainInfo>& train) {
@@ -251,6 +353,9 @@ SummaryPlan SummaryPlan::Of(const Experiment& experiment, const std::vector<Trai
     plan.descriptors.push_back(entry.label);
   plan.top_k = experiment.options.metrics.top_k;
   plan.train = train;
+  plan.confidence = experiment.options.report.confidence;
+  plan.bootstrap = experiment.options.report.bootstrap;
+  plan.seed = experiment.options.seed;
   return plan;
 }
 
@@ -323,14 +428,21 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
   const std::vector<std::vector<nlohmann::json>> conditions = SweepConditions(plan.sweep);
   const size_t descriptor_count = plan.descriptors.size();
   const std::vector<std::vector<const TrialRow*>> groups = GroupTrials(plan, conditions, rows);
-  nlohmann::json summary{{"experiment", plan.experiment},
-                         {"sweep", SweepJson(plan.sweep)},
-                         {"descriptors", plan.descriptors},
-                         {"top_k", plan.top_k},
-                         {"rows", nlohmann::json::array()}};
+  nlohmann::json summary{
+      {"experiment", plan.experiment},
+      {"sweep", SweepJson(plan.sweep)},
+      {"descriptors", plan.descriptors},
+      {"top_k", plan.top_k},
+      {"statistics",
+       {{"confidence", plan.confidence}, {"bootstrap", plan.bootstrap}, {"seed", plan.seed}}},
+      {"rows", nlohmann::json::array()}};
+  std::vector<std::vector<TrialOutcome>> outcomes(groups.size());
   for (size_t g = 0; g < groups.size(); ++g) {
     if (groups[g].empty()) continue;
     const size_t c = g / descriptor_count, d = g % descriptor_count;
+    outcomes[g] = Outcomes(groups[g]);
+    const RowIntervals intervals(
+        plan, plan.descriptors[d] + " " + ConditionJson(plan.sweep, conditions[c]).dump());
     std::vector<TrialScore> scores;
     std::vector<double> inliers, render, preprocess, feature, match, pose;
     size_t rejected = 0, refine_failed = 0;
@@ -342,8 +454,10 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
     // rejected) and how many right ones (true positives lost).
     size_t wrong = 0, wrong_rejected = 0, right = 0, right_rejected = 0;
     std::vector<double> render_scores, truth_distances;
+    size_t correct_and_posed = 0;  // pose_success_rate_of_correct's part
     for (const TrialRow* row : groups[g]) {
       scores.push_back(row->Score());
+      correct_and_posed += scores.back().correct && scores.back().pose_ok;
       if (row->status != TrialStatus::kFailed && !row->predicted_object.empty()) {
         const bool is_right = row->predicted_object == row->object;
         const bool withdrawn = row->status == TrialStatus::kRejected;
@@ -410,14 +524,25 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
                          {"feature", TimeJson(feature)},
                          {"match", TimeJson(match)},
                          {"pose", TimeJson(pose)}}}};
+    intervals.AddTo(s, correct_and_posed, &row);
+    row["yaw_within_30_rate_ci"] = intervals.Rate(yaw_within_30, yaw_scored);
+    row["yaw_mirror_rate_ci"] = intervals.Rate(yaw_mirrored, yaw_scored);
+    for (const auto& [stage, values] :
+         {std::pair{"render", &render}, std::pair{"preprocess", &preprocess},
+          std::pair{"feature", &feature}, std::pair{"match", &match}, std::pair{"pose", &pose}})
+      intervals.AddBootstrap(*values, stage, &row["time_ms"][stage]);
+    row["outcomes"] = EncodeOutcomes(outcomes[g]);
     if (!truth_distances.empty())
       row["truth_distance"] = StatsJson(Summarize(truth_distances), false);
     if (rejected > 0 || !render_scores.empty()) {
-      row["verification"] = {{"wrong_predictions", wrong},
-                             {"false_positive_rejection_rate", Share(wrong_rejected, wrong)},
-                             {"right_predictions", right},
-                             {"true_positive_loss_rate", Share(right_rejected, right)},
-                             {"render_score", StatsJson(Summarize(render_scores), false)}};
+      row["verification"] = {
+          {"wrong_predictions", wrong},
+          {"false_positive_rejection_rate", Share(wrong_rejected, wrong)},
+          {"false_positive_rejection_rate_ci", intervals.Rate(wrong_rejected, wrong)},
+          {"right_predictions", right},
+          {"true_positive_loss_rate", Share(right_rejected, right)},
+          {"true_positive_loss_rate_ci", intervals.Rate(right_rejected, right)},
+          {"render_score", StatsJson(Summarize(render_scores), false)}};
     }
     if (localised > 0) {
       auto mean = [](const std::vector<double>& v) {
@@ -426,6 +551,7 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
       };
       row["localisation"] = {{"n", localised},
                              {"loc_rate", static_cast<double>(located) / localised},
+                             {"loc_rate_ci", intervals.Rate(located, localised)},
                              {"winnr", mean(winnr)},
                              {"winsz", mean(winsz)},
                              {"int", mean(integrity)}};
@@ -441,6 +567,8 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
     }
     summary["rows"].push_back(std::move(row));
   }
+  if (nlohmann::json pairwise = PairwiseJson(plan, conditions, outcomes); !pairwise.empty())
+    summary["pairwise"] = std::move(pairwise);
   return summary;
 }
 
@@ -524,10 +652,25 @@ SummaryPlan PlanFromSummary(const nlohmann::json& summary, const std::string& so
     }
     plan.descriptors = summary.at("descriptors").get<std::vector<std::string>>();
     plan.top_k = summary.at("top_k").get<int>();
+    // Summaries written before intervals existed have no "statistics": the defaults.
+    if (const auto statistics = summary.find("statistics"); statistics != summary.end()) {
+      plan.confidence = statistics->value("confidence", plan.confidence);
+      plan.bootstrap = statistics->value("bootstrap", plan.bootstrap);
+      plan.seed = statistics->value("seed", plan.seed);
+    }
   } catch (const nlohmann::json::exception& e) {
     throw InputError(
         fmt::format("{}: expected a summary.json written by evalrun ({})", source, e.what()));
   }
+  if (!(plan.confidence >= 0.5 && plan.confidence <= 0.999))
+    throw InputError(
+        fmt::format("{}: statistics.confidence: expected a number in [0.5, 0.999], "
+                    "found {}",
+                    source, plan.confidence));
+  if (plan.bootstrap < 0 || plan.bootstrap > 100000)
+    throw InputError(
+        fmt::format("{}: statistics.bootstrap: expected 0 to 100000 resamples, found {}", source,
+                    plan.bootstrap));
   const std::vector<std::vector<nlohmann::json>> conditions = SweepConditions(plan.sweep);
   plan.train.resize(conditions.size() * plan.descriptors.size());
   // Indexed once: a scan of the conditions per row would be quadratic in them.

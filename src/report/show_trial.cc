@@ -19,50 +19,99 @@
 namespace evalrun {
 namespace {
 
-struct FoundCase {
-  std::vector<nlohmann::json> values;  // of the sweep's axes
-  Experiment condition;                // the experiment with them applied
-  TestCase test;
+// One sweep condition: its values, the experiment with them applied, its test cases.
+struct PlannedCondition {
+  std::vector<nlohmann::json> values;
+  Experiment experiment;
+  std::vector<TestCase> cases;
 };
-
-// The plan's test case `trial` (conditions in order, each its source's cases).
-FoundCase FindTestCase(const Experiment& experiment, const Catalog& catalog, long long trial,
-                       const std::string& folder) {
-  const std::vector<std::vector<nlohmann::json>> conditions =
-      SweepConditions(experiment.options.sweep);
-  size_t offset = 0;
-  for (size_t c = 0; c < conditions.size(); ++c) {
-    Experiment condition = ApplyCondition(experiment, conditions[c]);
-    const std::vector<TestCase> cases =
-        CreateTestSource(experiment, condition, conditions[c])->Plan(c, catalog);
-    if (trial >= 0 && static_cast<size_t>(trial) < offset + cases.size())
-      return {conditions[c], std::move(condition), cases[static_cast<size_t>(trial) - offset]};
-    offset += cases.size();
-  }
-  throw InputError(fmt::format("{}: trial: expected a trial of the run (0 to {}), found {}", folder,
-                               offset == 0 ? 0 : offset - 1, trial));
-}
 
 }  // namespace
 
-ShowResult ShowTrial(const std::string& results_folder, long long trial,
-                     const std::string& out_folder) {
+struct RunViews::State {
+  std::string folder;
+  Experiment experiment;
+  Catalog catalog;
+  ObjectModels models;
+  std::map<std::string, size_t> object_index;
+  std::vector<PlannedCondition> conditions;
+  Workspace workspace;
+  PreparedCase prepared;
+};
+
+RunViews::RunViews(const std::string& results_folder) : state_(std::make_unique<State>()) {
+  State& s = *state_;
+  s.folder = results_folder;
   const std::string manifest_path = results_folder + "/manifest.json";
   const nlohmann::json manifest = nlohmann::json::parse(ReadFile(manifest_path), nullptr, false);
   if (manifest.is_discarded() || !manifest.is_object())
     throw InputError(manifest_path + ": expected the manifest.json of a finished run");
-  const Experiment experiment = ExperimentFromManifest(manifest, manifest_path);
-  const Catalog catalog = LoadCatalog(experiment.dataset_path, experiment.options.objects);
-  const FoundCase found = FindTestCase(experiment, catalog, trial, results_folder);
-  ObjectModels models;
-  for (const ObjectModel& object : catalog.objects)
-    models.pose.emplace_back(object, static_cast<size_t>(experiment.options.pose.model_points),
-                             DeriveSeed(experiment.options.seed, {"pose-model", object.id}));
-  Workspace workspace;
-  const PreparedCase prepared = CreateTestSource(experiment, found.condition, found.values)
-                                    ->Prepare(found.test, trial, catalog, models, &workspace);
-  if (!prepared.failure.empty())
-    throw InputError(fmt::format("{}: trial {}: {}", results_folder, trial, prepared.failure));
+  s.experiment = ExperimentFromManifest(manifest, manifest_path);
+  s.catalog = LoadCatalog(s.experiment.dataset_path, s.experiment.options.objects);
+  for (const ObjectModel& object : s.catalog.objects)
+    s.models.pose.emplace_back(object, static_cast<size_t>(s.experiment.options.pose.model_points),
+                               DeriveSeed(s.experiment.options.seed, {"pose-model", object.id}));
+  for (size_t o = 0; o < s.catalog.objects.size(); ++o) s.object_index[s.catalog.objects[o].id] = o;
+  const std::vector<std::vector<nlohmann::json>> conditions =
+      SweepConditions(s.experiment.options.sweep);
+  for (size_t c = 0; c < conditions.size(); ++c) {
+    Experiment condition = ApplyCondition(s.experiment, conditions[c]);
+    std::vector<TestCase> cases =
+        CreateTestSource(s.experiment, condition, conditions[c])->Plan(c, s.catalog);
+    s.conditions.push_back({conditions[c], std::move(condition), std::move(cases)});
+  }
+}
+
+RunViews::~RunViews() = default;
+
+const std::vector<SweepAxis>& RunViews::sweep() const { return state_->experiment.options.sweep; }
+
+const PreparedCase& RunViews::Prepare(long long trial) {
+  State& s = *state_;
+  // The plan's test case `trial`: conditions in order, each its source's cases.
+  size_t offset = 0;
+  for (const PlannedCondition& condition : s.conditions) {
+    if (trial >= 0 && static_cast<size_t>(trial) < offset + condition.cases.size()) {
+      s.prepared = CreateTestSource(s.experiment, condition.experiment, condition.values)
+                       ->Prepare(condition.cases[static_cast<size_t>(trial) - offset], trial,
+                                 s.catalog, s.models, &s.workspace);
+      if (!s.prepared.failure.empty())
+        throw InputError(fmt::format("{}: trial {}: {}", s.folder, trial, s.prepared.failure));
+      return s.prepared;
+    }
+    offset += condition.cases.size();
+  }
+  throw InputError(fmt::format("{}: trial: expected a trial of the run (0 to {}), found {}",
+                               s.folder, offset == 0 ? 0 : offset - 1, trial));
+}
+
+std::vector<OverlayPose> RunViews::Poses(const TrialRow& row, const PreparedCase& prepared) const {
+  const State& s = *state_;
+  std::vector<OverlayPose> poses;
+  const auto truth =
+      s.object_index.find(prepared.truth_id.empty() ? row.object : prepared.truth_id);
+  if (prepared.truth.cam_from_model && truth != s.object_index.end())
+    poses.push_back({OutlinePoints(s.catalog.objects[truth->second]),
+                     *prepared.truth.cam_from_model,
+                     {40, 220, 40},
+                     "truth: " + row.object});
+  const auto predicted = s.object_index.find(row.predicted_object);
+  const std::optional<Pose> estimate = row.EstimatedPose();
+  const std::string label = fmt::format("{}: {} ({})", row.descriptor,
+                                        row.predicted_object.empty() ? "-" : row.predicted_object,
+                                        StatusName(row.status));
+  if (estimate && predicted != s.object_index.end())
+    poses.push_back(
+        {OutlinePoints(s.catalog.objects[predicted->second]), *estimate, {255, 140, 0}, label});
+  else
+    poses.push_back({{}, Pose{}, {255, 140, 0}, label});
+  return poses;
+}
+
+ShowResult ShowTrial(const std::string& results_folder, long long trial,
+                     const std::string& out_folder) {
+  RunViews views(results_folder);
+  const PreparedCase& prepared = views.Prepare(trial);
   ShowResult result;
   if (!WriteTestView(prepared, out_folder))
     throw InputError(fmt::format(
@@ -73,32 +122,11 @@ ShowResult ShowTrial(const std::string& results_folder, long long trial,
 
   // Each row's estimate over the view, beside the truth.
   const RenderedView& view = *TestView(prepared);
-  std::map<std::string, size_t> object_index;
-  for (size_t o = 0; o < catalog.objects.size(); ++o) object_index[catalog.objects[o].id] = o;
-  for (const TrialRow& row :
-       ReadTrialsCsv(results_folder + "/trials.csv", experiment.options.sweep)) {
+  for (const TrialRow& row : ReadTrialsCsv(results_folder + "/trials.csv", views.sweep())) {
     if (row.trial != trial || row.detection) continue;
-    std::vector<OverlayPose> poses;
-    const auto truth =
-        object_index.find(prepared.truth_id.empty() ? row.object : prepared.truth_id);
-    if (prepared.truth.cam_from_model && truth != object_index.end())
-      poses.push_back({OutlinePoints(catalog.objects[truth->second]),
-                       *prepared.truth.cam_from_model,
-                       {40, 220, 40},
-                       "truth: " + row.object});
-    const auto predicted = object_index.find(row.predicted_object);
-    const std::optional<Pose> estimate = row.EstimatedPose();
-    const std::string label = fmt::format("{}: {} ({})", row.descriptor,
-                                          row.predicted_object.empty() ? "-" : row.predicted_object,
-                                          StatusName(row.status));
-    if (estimate && predicted != object_index.end())
-      poses.push_back(
-          {OutlinePoints(catalog.objects[predicted->second]), *estimate, {255, 140, 0}, label});
-    else
-      poses.push_back({{}, Pose{}, {255, 140, 0}, label});
     const std::string path =
         PathInside(out_folder, fmt::format("overlay_{}.png", SafeFileName(row.descriptor)));
-    WritePoseOverlayPng(path, view.intrinsics, view.rgb, poses);
+    WritePoseOverlayPng(path, view.intrinsics, view.rgb, views.Poses(row, prepared));
     result.files.push_back(path);
     result.summary += fmt::format(
         "{}: predicted {}, {}{}\n", row.descriptor,

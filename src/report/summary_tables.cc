@@ -99,6 +99,8 @@ std::string PlainText(const std::string& text, TableFormat format) {
       return LatexEscape(text);
     case TableFormat::kMarkdown:
       return MarkdownEscape(text);
+    case TableFormat::kHtml:
+      return XmlEscape(text);
     case TableFormat::kCsv:
       break;
   }
@@ -111,17 +113,81 @@ std::string RawNumber(double value) {
 }
 
 std::string Dash(TableFormat format) {
-  return format == TableFormat::kLatex ? "--" : format == TableFormat::kMarkdown ? "–" : "";
+  return format == TableFormat::kLatex ? "--" : format == TableFormat::kCsv ? "" : "–";
 }
 
 std::string Bold(const std::string& text, TableFormat format) {
   if (format == TableFormat::kLatex) return "\\textbf{" + text + "}";
   if (format == TableFormat::kMarkdown) return "**" + text + "**";
+  if (format == TableFormat::kHtml) return "<b>" + text + "</b>";
   return text;
 }
 
-// Cells of one column of numbers, the best bold. Ties are decided on the shown (rounded) value
-// so two cells that read the same are both bold or neither.
+// The metric with where its interval is and whether pairwise tests cover it.
+MetricInfo WithIntervalPath(MetricInfo info) {
+  info.interval_path = info.path;
+  info.interval_path.back() += "_ci";
+  info.paired = info.name == "recognition_rate" || info.name == "pose_success_rate";
+  return info;
+}
+
+// Which cells of a column are marked: bold, and the one best row that is significantly better
+// than every other (the dagger) with its footnote.
+struct ColumnMarks {
+  std::vector<bool> bold;
+  int dagger = -1;
+  std::string note;
+};
+
+// The cells' values as shown (rounded to the table's decimals), NaN where there is none: ties
+// are decided on these, so two cells that read the same are both bold or neither.
+std::vector<double> Shown(const std::vector<double>& values, int decimals, double scale) {
+  const double unit = std::pow(10.0, decimals);
+  std::vector<double> shown(values.size(), kNaN);
+  for (size_t i = 0; i < values.size(); ++i)
+    if (std::isfinite(values[i])) shown[i] = std::round(values[i] * scale * unit);
+  return shown;
+}
+
+// The index of the best shown value (the first of equals), or -1 when there is none.
+int BestIndex(const std::vector<double>& shown, bool higher_is_better) {
+  int best = -1;
+  for (size_t i = 0; i < shown.size(); ++i) {
+    if (std::isnan(shown[i])) continue;
+    if (best < 0 || (higher_is_better ? shown[i] > shown[static_cast<size_t>(best)]
+                                      : shown[i] < shown[static_cast<size_t>(best)]))
+      best = static_cast<int>(i);
+  }
+  return best;
+}
+
+// The best shown value bold, ties all bold.
+ColumnMarks BestByValue(const std::vector<double>& shown, bool higher_is_better) {
+  ColumnMarks marks;
+  marks.bold.assign(shown.size(), false);
+  const int best = BestIndex(shown, higher_is_better);
+  if (best < 0) return marks;
+  for (size_t i = 0; i < shown.size(); ++i)
+    marks.bold[i] = shown[i] == shown[static_cast<size_t>(best)];
+  return marks;
+}
+
+std::string Cell(double value, const std::pair<double, double>& interval, bool bold, bool dagger,
+                 int decimals, double scale, IntervalStyle style, TableFormat format) {
+  if (!std::isfinite(value)) return Dash(format);
+  const auto number = [&](double x) { return fmt::format("{:.{}f}", x * scale + 0.0, decimals); };
+  std::string text = number(value);
+  if (bold) text = Bold(text, format);
+  if (dagger) text += format == TableFormat::kLatex ? "$^\\dagger$" : "†";
+  const auto [low, high] = interval;
+  if (std::isnan(low) || style == IntervalStyle::kNone) return text;
+  const std::string pm = format == TableFormat::kLatex ? " $\\pm$ " : " ±";
+  if (style == IntervalStyle::kPlusMinus)
+    return text + pm + number(std::max(value - low, high - value));
+  return text + " [" + number(low) + ", " + number(high) + "]";
+}
+
+// Cells of one column of numbers, the best bold (NumberColumn without intervals or tests).
 std::vector<std::string> NumberColumn(const std::vector<double>& values, int decimals, double scale,
                                       bool higher_is_better, bool bold_best, TableFormat format) {
   std::vector<std::string> cells(values.size());
@@ -129,23 +195,102 @@ std::vector<std::string> NumberColumn(const std::vector<double>& values, int dec
     for (size_t i = 0; i < values.size(); ++i) cells[i] = RawNumber(values[i]);
     return cells;
   }
-  const double unit = std::pow(10.0, decimals);
-  std::vector<double> shown(values.size(), kNaN);
-  double best = kNaN;
-  for (size_t i = 0; i < values.size(); ++i) {
-    if (!std::isfinite(values[i])) continue;
-    shown[i] = std::round(values[i] * scale * unit);
-    if (std::isnan(best) || (higher_is_better ? shown[i] > best : shown[i] < best)) best = shown[i];
+  const ColumnMarks marks = BestByValue(Shown(values, decimals, scale), higher_is_better);
+  for (size_t i = 0; i < values.size(); ++i)
+    cells[i] = Cell(values[i], {kNaN, kNaN}, bold_best && marks.bold[i], false, decimals, scale,
+                    IntervalStyle::kNone, format);
+  return cells;
+}
+
+// summary.json's "pairwise", indexed by (condition, metric) and then by the pair of rows.
+class PairwiseIndex {
+ public:
+  explicit PairwiseIndex(const json& summary) {
+    const auto statistics = summary.find("statistics");
+    if (statistics != summary.end() && statistics->is_object()) {
+      const auto confidence = statistics->find("confidence");
+      if (confidence != statistics->end() && confidence->is_number())
+        alpha_ = 1 - confidence->get<double>();
+    }
+    const auto pairwise = summary.find("pairwise");
+    if (pairwise == summary.end()) return;
+    if (!pairwise->is_array()) Fail("summary", "pairwise", "an array", Found(*pairwise));
+    for (size_t i = 0; i < pairwise->size(); ++i) {
+      const json& entry = (*pairwise)[i];
+      const std::string at = fmt::format("pairwise[{}]", i);
+      if (!entry.is_object() || !entry.contains("condition") || !entry["condition"].is_object() ||
+          !entry.contains("metric") || !entry["metric"].is_string() || !entry.contains("pairs") ||
+          !entry["pairs"].is_array())
+        Fail("summary", at, "{\"condition\": {...}, \"metric\": \"...\", \"pairs\": [...]}",
+             Found(entry));
+      auto& tests = tests_[{entry["condition"], entry["metric"].get<std::string>()}];
+      for (size_t k = 0; k < entry["pairs"].size(); ++k) {
+        const json& pair = entry["pairs"][k];
+        if (!pair.is_object() || !pair.contains("first") || !pair["first"].is_string() ||
+            !pair.contains("second") || !pair["second"].is_string() || !pair.contains("p_holm") ||
+            !pair["p_holm"].is_number())
+          Fail("summary", fmt::format("{}.pairs[{}]", at, k),
+               "{\"first\": name, \"second\": name, \"p_holm\": number, ...}", Found(pair));
+        const std::string first = pair["first"], second = pair["second"];
+        tests[{std::min(first, second), std::max(first, second)}] = pair["p_holm"].get<double>();
+      }
+    }
   }
-  for (size_t i = 0; i < values.size(); ++i) {
-    if (std::isnan(shown[i])) {
-      cells[i] = Dash(format);
+
+  double alpha() const { return alpha_; }
+  bool Has(const json& condition, const std::string& metric) const {
+    return tests_.count({condition, metric}) > 0;
+  }
+  // The Holm-adjusted p of rows a and b, or NaN when they were not compared.
+  double HolmP(const json& condition, const std::string& metric, const std::string& a,
+               const std::string& b) const {
+    const auto tests = tests_.find({condition, metric});
+    if (tests == tests_.end()) return kNaN;
+    const auto found = tests->second.find({std::min(a, b), std::max(a, b)});
+    return found == tests->second.end() ? kNaN : found->second;
+  }
+
+ private:
+  std::map<std::pair<json, std::string>, std::map<std::pair<std::string, std::string>, double>>
+      tests_;
+  double alpha_ = 0.05;
+};
+
+// The best row bold, and with it every row not significantly worse (ties shown as ties; a row
+// never compared counts as a tie). Alone in bold, the best row is significantly better than
+// every other: it gets the dagger and a note with its p against the runner-up.
+ColumnMarks BestBySignificance(const std::vector<double>& shown,
+                               const std::vector<std::string>& descriptors,
+                               const PairwiseIndex& pairwise, const SummaryColumn& column,
+                               const MetricInfo& metric) {
+  ColumnMarks marks;
+  marks.bold.assign(shown.size(), false);
+  const int best = BestIndex(shown, metric.higher_is_better);
+  if (best < 0) return marks;
+  const size_t b = static_cast<size_t>(best);
+  int runner_up = -1, others = 0;
+  for (size_t i = 0; i < shown.size(); ++i) {
+    if (std::isnan(shown[i])) continue;
+    if (i == b || shown[i] == shown[b]) {
+      marks.bold[i] = true;
       continue;
     }
-    const std::string text = fmt::format("{:.{}f}", shown[i] / unit + 0.0, decimals);
-    cells[i] = bold_best && shown[i] == best ? Bold(text, format) : text;
+    ++others;
+    const double p = pairwise.HolmP(column.condition, metric.name, descriptors[b], descriptors[i]);
+    marks.bold[i] = !(p < pairwise.alpha());
+    if (runner_up < 0 ||
+        (metric.higher_is_better ? shown[i] > shown[static_cast<size_t>(runner_up)]
+                                 : shown[i] < shown[static_cast<size_t>(runner_up)]))
+      runner_up = static_cast<int>(i);
   }
-  return cells;
+  if (others == 0 || std::count(marks.bold.begin(), marks.bold.end(), true) != 1) return marks;
+  marks.dagger = best;
+  marks.note = fmt::format(
+      "{}: {} over the runner-up {}, p = {}", column.label, descriptors[b],
+      descriptors[static_cast<size_t>(runner_up)],
+      fmt::format("{:.2g}", pairwise.HolmP(column.condition, metric.name, descriptors[b],
+                                           descriptors[static_cast<size_t>(runner_up)])));
+  return marks;
 }
 
 // booktabs: rules instead of vertical lines, as journals ask for.
@@ -172,6 +317,8 @@ std::string Render(const Table& table, TableFormat format, const std::string& la
       return ToLatex(table, latex_comment);
     case TableFormat::kCsv:
       return ToCsv(table);
+    case TableFormat::kHtml:
+      return ToHtml(table);
   }
   return "";
 }
@@ -187,9 +334,122 @@ std::string MetricComment(const json& summary, const MetricInfo& metric) {
                      metric.higher_is_better ? "higher" : "lower");
 }
 
-Table MetricTable(const json& summary, const MetricInfo& metric, TableFormat format) {
+// A metric's tables (one, or one per descriptor in the grid layout, each with its title) and
+// the footnotes of its daggers.
+struct MetricTableText {
+  std::vector<std::pair<std::string, Table>> tables;
+  std::vector<std::string> notes;
+};
+
+// The grid layout's row axis: "object" when the summary has it (report --by-object), else the
+// first axis; -1 for the columns layout.
+int GridRowAxis(const std::vector<std::string>& keys, const TableOptions& options,
+                TableFormat format) {
+  if (format == TableFormat::kCsv || keys.empty()) return -1;
+  if (options.layout == TableLayout::kColumns) return -1;
+  if (options.layout == TableLayout::kAuto && keys.size() < 2) return -1;
+  const auto object = std::find(keys.begin(), keys.end(), "object");
+  return object != keys.end() ? static_cast<int>(object - keys.begin()) : 0;
+}
+
+// cells[column][descriptor] laid out as one table per descriptor: the row axis's values as
+// rows, the other axes' combinations as columns.
+std::vector<std::pair<std::string, Table>> GridTables(
+    const std::vector<SummaryColumn>& columns, const std::vector<std::string>& descriptors,
+    const std::vector<std::vector<std::string>>& cells, const std::vector<std::string>& keys,
+    size_t row_axis, TableFormat format) {
+  const std::string& row_key = keys[row_axis];
+  std::vector<std::string> other_keys = keys;
+  other_keys.erase(other_keys.begin() + static_cast<long>(row_axis));
+  std::vector<std::string> row_labels, column_labels;
+  std::vector<std::pair<size_t, size_t>> place;  // per condition: (row, column)
+  for (const SummaryColumn& column : columns) {
+    json rest = column.condition;
+    const std::string row = column.condition.contains(row_key)
+                                ? ValueText(column.condition.at(row_key))
+                                : std::string("–");
+    rest.erase(row_key);
+    const std::string label = ConditionLabel(rest, other_keys);
+    const auto index = [](std::vector<std::string>& labels, const std::string& text) {
+      const auto found = std::find(labels.begin(), labels.end(), text);
+      if (found != labels.end()) return static_cast<size_t>(found - labels.begin());
+      labels.push_back(text);
+      return labels.size() - 1;
+    };
+    place.emplace_back(index(row_labels, row), index(column_labels, label));
+  }
+  std::vector<std::pair<std::string, Table>> tables;
+  for (size_t d = 0; d < descriptors.size(); ++d) {
+    Table table;
+    table.header.push_back(PlainText(AxisNames(keys)[row_axis], format));
+    table.right_align.push_back(false);
+    for (const std::string& label : column_labels) {
+      table.header.push_back(PlainText(label, format));
+      table.right_align.push_back(true);
+    }
+    std::vector<std::vector<std::string>> grid(
+        row_labels.size(), std::vector<std::string>(column_labels.size(), Dash(format)));
+    for (size_t c = 0; c < columns.size(); ++c) grid[place[c].first][place[c].second] = cells[c][d];
+    for (size_t r = 0; r < row_labels.size(); ++r) {
+      std::vector<std::string> row = {PlainText(row_labels[r], format)};
+      row.insert(row.end(), grid[r].begin(), grid[r].end());
+      table.AddRow(std::move(row));
+    }
+    tables.emplace_back(descriptors[d], std::move(table));
+  }
+  return tables;
+}
+
+MetricTableText MetricTable(const json& summary, const MetricInfo& metric, TableFormat format,
+                            const TableOptions& options) {
   const std::vector<SummaryColumn> columns = SummaryColumns(summary);
   const std::vector<std::string> descriptors = SummaryDescriptors(summary);
+  const PairwiseIndex pairwise(summary);
+  MetricTableText out;
+  const SummaryRows rows(summary);
+  const double scale = metric.is_rate ? 100.0 : 1.0;
+  const std::vector<std::string> keys = SweepKeys(summary);
+  const int row_axis = GridRowAxis(keys, options, format);
+  const bool heat_map = row_axis >= 0 && metric.is_rate && format == TableFormat::kHtml;
+  std::vector<std::vector<std::string>> cells;  // per column
+  for (const SummaryColumn& column : columns) {
+    std::vector<double> values;
+    std::vector<std::pair<double, double>> intervals;
+    for (const std::string& descriptor : descriptors) {
+      const json* row = rows.Find(descriptor, column.condition);
+      values.push_back(row ? MetricValue(*row, metric) : kNaN);
+      intervals.push_back(row ? MetricInterval(*row, metric) : std::pair{kNaN, kNaN});
+    }
+    if (format == TableFormat::kCsv) {
+      cells.push_back(NumberColumn(values, metric.decimals, scale, false, false, format));
+      continue;
+    }
+    const std::vector<double> shown = Shown(values, metric.decimals, scale);
+    ColumnMarks marks = metric.paired && pairwise.Has(column.condition, metric.name)
+                            ? BestBySignificance(shown, descriptors, pairwise, column, metric)
+                            : BestByValue(shown, metric.higher_is_better);
+    if (descriptors.size() < 2) marks = ColumnMarks();  // a single row is no contest
+    marks.bold.resize(values.size(), false);
+    if (!marks.note.empty()) out.notes.push_back(marks.note);
+    std::vector<std::string> column_cells;
+    for (size_t d = 0; d < descriptors.size(); ++d) {
+      std::string cell =
+          Cell(values[d], intervals[d], marks.bold[d], marks.dagger == static_cast<int>(d),
+               metric.decimals, scale, options.intervals, format);
+      // A grid of rates in HTML is a heat map: each cell shaded by its rate.
+      if (heat_map && std::isfinite(values[d]))
+        cell = fmt::format(
+            "<span class=\"heat\" style=\"background:rgba(31,119,180,{:.2f})\">{}</span>",
+            0.6 * std::clamp(values[d], 0.0, 1.0), cell);
+      column_cells.push_back(std::move(cell));
+    }
+    cells.push_back(std::move(column_cells));
+  }
+  if (row_axis >= 0) {
+    out.tables =
+        GridTables(columns, descriptors, cells, keys, static_cast<size_t>(row_axis), format);
+    return out;
+  }
   Table table;
   table.header.push_back("descriptor");
   table.right_align.push_back(false);
@@ -197,23 +457,41 @@ Table MetricTable(const json& summary, const MetricInfo& metric, TableFormat for
     table.header.push_back(PlainText(column.label, format));
     table.right_align.push_back(true);
   }
-  const SummaryRows rows(summary);
-  std::vector<std::vector<std::string>> cells;  // per column
-  for (const SummaryColumn& column : columns) {
-    std::vector<double> values;
-    for (const std::string& descriptor : descriptors) {
-      const json* row = rows.Find(descriptor, column.condition);
-      values.push_back(row ? MetricValue(*row, metric) : kNaN);
-    }
-    cells.push_back(NumberColumn(values, metric.decimals, metric.is_rate ? 100.0 : 1.0,
-                                 metric.higher_is_better, descriptors.size() > 1, format));
-  }
   for (size_t d = 0; d < descriptors.size(); ++d) {
     std::vector<std::string> row = {PlainText(descriptors[d], format)};
     for (const auto& column : cells) row.push_back(column[d]);
     table.AddRow(std::move(row));
   }
-  return table;
+  out.tables.emplace_back("", std::move(table));
+  return out;
+}
+
+// A metric's tables in `format`, each grid table under its descriptor's name.
+std::string RenderTables(const MetricTableText& text, TableFormat format,
+                         const std::string& latex_comment) {
+  std::string out;
+  for (const auto& [title, table] : text.tables) {
+    if (!out.empty() && format != TableFormat::kHtml) out += "\n";
+    if (!title.empty()) {
+      if (format == TableFormat::kHtml) out += "<h4>" + XmlEscape(title) + "</h4>\n";
+      if (format == TableFormat::kMarkdown) out += "**" + MarkdownEscape(title) + "**\n\n";
+      if (format == TableFormat::kLatex) out += "\\textit{" + LatexEscape(title) + "}\\\\\n";
+    }
+    out += Render(table, format, title.empty() ? latex_comment : latex_comment + ", row " + title);
+  }
+  return out;
+}
+
+// The daggers' footnotes under a table.
+std::string Notes(const std::vector<std::string>& notes, double alpha, TableFormat format) {
+  if (notes.empty()) return "";
+  const std::string dagger = format == TableFormat::kLatex ? "$^\\dagger$" : "†";
+  std::string out = fmt::format(
+      "{} significantly better than every other row (exact McNemar test, Holm-adjusted, p < "
+      "{:g}): ",
+      dagger, alpha);
+  for (size_t i = 0; i < notes.size(); ++i) out += (i ? "; " : "") + PlainText(notes[i], format);
+  return out + ".\n";
 }
 
 double Median(std::vector<double> values) {
@@ -294,6 +572,7 @@ std::string LongFormCsv(const json& summary) {
   struct Stat {
     std::string column;
     std::vector<std::string> path;
+    int bound = -1;  // 0 or 1: the low or high bound of the interval at path + "_ci"
   };
   std::vector<Stat> stats = {{"n_trials", {"n_trials"}},
                              {"n_failed", {"n_failed"}},
@@ -309,6 +588,17 @@ std::string LongFormCsv(const json& summary) {
       stats.push_back({fmt::format("t_{}_ms_{}", stage, stat), {"time_ms", stage, stat}});
   stats.push_back({"train_views", {"train", "views"}});
   stats.push_back({"train_seconds", {"train", "seconds"}});
+  // The headline values' interval bounds, after every existing column so readers by position
+  // keep working.
+  const std::vector<Stat> headline = {{"recognition_rate", {"recognition_rate"}},
+                                      {"pose_success_rate", {"pose_success_rate"}},
+                                      {"rot_err_deg_median", {"rot_err_deg", "median"}},
+                                      {"trans_err_mm_median", {"trans_err_mm", "median"}},
+                                      {"add_mm_median", {"add_mm", "median"}},
+                                      {"t_feature_ms_median", {"time_ms", "feature", "median"}}};
+  for (const Stat& stat : headline)
+    for (int bound : {0, 1})
+      stats.push_back({stat.column + (bound ? "_high" : "_low"), stat.path, bound});
 
   Table table;
   table.header.push_back("descriptor");
@@ -327,7 +617,12 @@ std::string LongFormCsv(const json& summary) {
       for (const Stat& stat : stats) {
         MetricInfo info;
         info.path = stat.path;
-        cells.push_back(RawNumber(MetricValue(*row, info)));
+        if (stat.bound < 0) {
+          cells.push_back(RawNumber(MetricValue(*row, info)));
+          continue;
+        }
+        const std::pair<double, double> interval = MetricInterval(*row, WithIntervalPath(info));
+        cells.push_back(RawNumber(stat.bound ? interval.second : interval.first));
       }
       table.AddRow(std::move(cells));
     }
@@ -340,10 +635,13 @@ TableFormat ParseTableFormat(std::string_view text) {
   if (text == "md" || text == "markdown") return TableFormat::kMarkdown;
   if (text == "latex" || text == "tex") return TableFormat::kLatex;
   if (text == "csv") return TableFormat::kCsv;
-  throw InputError(fmt::format("table format: expected md|latex|csv, found \"{}\"", text));
+  if (text == "html") return TableFormat::kHtml;
+  throw InputError(fmt::format("table format: expected md|latex|csv|html, found \"{}\"", text));
 }
 
-MetricInfo ParseMetric(const std::string& metric) {
+namespace {
+
+MetricInfo ParseMetricPath(const std::string& metric) {
   struct Family {
     const char* key;
     const char* what;
@@ -420,6 +718,54 @@ MetricInfo ParseMetric(const std::string& metric) {
       "add_mm[.mean|.median], truth_distance[.mean|.median] or "
       "time_ms.{feature|match|pose|render}[.mean|.median|.p95], found \"" +
       metric + "\"");
+}
+
+}  // namespace
+
+MetricInfo ParseMetric(const std::string& metric) {
+  return WithIntervalPath(ParseMetricPath(metric));
+}
+
+double NumberOr(const json& object, const char* key, double fallback) {
+  if (!object.is_object()) return fallback;
+  const auto found = object.find(key);
+  return found != object.end() && found->is_number() ? found->get<double>() : fallback;
+}
+
+TableLayout ParseTableLayout(std::string_view text) {
+  if (text == "auto") return TableLayout::kAuto;
+  if (text == "columns") return TableLayout::kColumns;
+  if (text == "grid") return TableLayout::kGrid;
+  throw InputError(fmt::format("layout: expected auto|columns|grid, found \"{}\"", text));
+}
+
+IntervalStyle ParseIntervalStyle(std::string_view text) {
+  if (text == "pm") return IntervalStyle::kPlusMinus;
+  if (text == "bounds") return IntervalStyle::kBounds;
+  if (text == "none") return IntervalStyle::kNone;
+  throw InputError(fmt::format("intervals: expected pm|bounds|none, found \"{}\"", text));
+}
+
+std::pair<double, double> MetricInterval(const json& row, const MetricInfo& metric) {
+  const json* node = &row;
+  for (const std::string& key : metric.interval_path) {
+    if (!node->is_object()) return {kNaN, kNaN};
+    const auto it = node->find(key);
+    if (it == node->end()) return {kNaN, kNaN};
+    node = &*it;
+  }
+  if (node->is_null()) return {kNaN, kNaN};
+  if (!node->is_array() || node->size() != 2 || !(*node)[0].is_number() ||
+      !(*node)[1].is_number()) {
+    std::string path;
+    for (const std::string& key : metric.interval_path) path += (path.empty() ? "" : ".") + key;
+    const auto descriptor = row.find("descriptor");
+    Fail("summary",
+         fmt::format("row {} {}: {}", descriptor == row.end() ? "?" : Found(*descriptor),
+                     row.value("condition", json::object()).dump(), path),
+         "[low, high] or null", Found(*node));
+  }
+  return {(*node)[0].get<double>(), (*node)[1].get<double>()};
 }
 
 double MetricValue(const json& row, const MetricInfo& metric) {
@@ -569,29 +915,94 @@ const json* SummaryRows::Find(const std::string& descriptor, const json& conditi
   return it == rows_.end() ? nullptr : it->second;
 }
 
-std::string SummaryTable(const json& summary, TableFormat format, const std::string& metric) {
-  CheckSummaryShape(summary, "summary");
-  const MetricInfo info = ParseMetric(metric);
-  return Render(MetricTable(summary, info, format), format, MetricComment(summary, info));
+namespace {
+
+// What the tables' marks and intervals mean, for the text above them.
+std::string Legend(const json& summary, const TableOptions& options) {
+  const PairwiseIndex pairwise(summary);
+  const std::vector<std::string> keys = SweepKeys(summary);
+  const int row_axis = GridRowAxis(keys, options, TableFormat::kMarkdown);
+  std::string text = row_axis < 0
+                         ? std::string("Descriptors as rows, test conditions as columns.")
+                         : fmt::format("One table per descriptor: {} as rows, {} as columns.",
+                                       AxisNames(keys)[static_cast<size_t>(row_axis)],
+                                       keys.size() > 1 ? "the other axes" : "the value");
+  const auto statistics = summary.find("statistics");
+  if (options.intervals != IntervalStyle::kNone && statistics != summary.end() &&
+      statistics->is_object()) {
+    const double confidence = NumberOr(*statistics, "confidence", 0.95);
+    const double bootstrap = NumberOr(*statistics, "bootstrap", 0);
+    text += fmt::format(
+        " Each value has its {:g} % interval, shown {} (Wilson score intervals for rates{}).",
+        100 * confidence,
+        options.intervals == IntervalStyle::kPlusMinus ? "as ± the larger distance to a bound"
+                                                       : "as [low, high]",
+        bootstrap > 0
+            ? fmt::format(", percentile bootstrap of {:g} resamples for medians", bootstrap)
+            : std::string());
+  }
+  if (summary.contains("pairwise"))
+    return text + fmt::format(
+                      " In the recognition and pose success tables bold marks the best row and "
+                      "every row not significantly worse than it (exact McNemar test on the "
+                      "shared test cases, Holm-adjusted over the column's pairs, p < {:g}): bold "
+                      "rows are tied; † marks a best row significantly better than every other. "
+                      "Other tables bold the best value.",
+                      pairwise.alpha());
+  return text + " The best value of each column is in bold.";
 }
 
-std::string SummaryReport(const json& summary, TableFormat format) {
+}  // namespace
+
+std::string SummaryTable(const json& summary, TableFormat format, const std::string& metric,
+                         const TableOptions& options) {
+  CheckSummaryShape(summary, "summary");
+  const MetricInfo info = ParseMetric(metric);
+  const MetricTableText text = MetricTable(summary, info, format, options);
+  std::string out = RenderTables(text, format, MetricComment(summary, info));
+  const std::string notes = Notes(text.notes, PairwiseIndex(summary).alpha(), format);
+  if (notes.empty()) return out;
+  if (format == TableFormat::kHtml) return out + "<p class=\"note\">" + notes + "</p>\n";
+  return out + (format == TableFormat::kLatex ? "% " : "\n") + notes;
+}
+
+std::string SummaryReport(const json& summary, TableFormat format, const TableOptions& options) {
   CheckSummaryShape(summary, "summary");
   if (format == TableFormat::kCsv) return LongFormCsv(summary);
   const std::string experiment = Experiment(summary);
+  const double alpha = PairwiseIndex(summary).alpha();
   const std::vector<std::string> metrics = {"recognition_rate", "pose_success_rate", "rot_err_deg",
                                             "trans_err_mm", "time_ms.feature"};
   std::string out;
-  if (format == TableFormat::kMarkdown) {
-    out += "# " + experiment + ": evalrun summary\n\n";
-    out +=
-        "Descriptors as rows, test conditions as columns; the best value of each column is "
-        "in bold.\n";
+  const auto capitalised = [](std::string title) {
+    title[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(title[0])));
+    return title;
+  };
+  if (format == TableFormat::kHtml) {
+    out += "<p class=\"legend\">" + XmlEscape(Legend(summary, options)) + "</p>\n";
     for (const std::string& metric : metrics) {
       const MetricInfo info = ParseMetric(metric);
-      std::string title = info.title;
-      title[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(title[0])));
-      out += "\n## " + title + "\n\n" + ToMarkdown(MetricTable(summary, info, format));
+      const MetricTableText text = MetricTable(summary, info, format, options);
+      out +=
+          "<h3>" + XmlEscape(capitalised(info.title)) + "</h3>\n" + RenderTables(text, format, "");
+      if (const std::string notes = Notes(text.notes, alpha, format); !notes.empty())
+        out += "<p class=\"note\">" + notes + "</p>\n";
+    }
+    out +=
+        "<h3>Training and timing</h3>\n<p>Trials summed over conditions; times are the median "
+        "over conditions of each condition's median, in ms.</p>\n" +
+        ToHtml(TimingTable(summary, format));
+    return out;
+  }
+  if (format == TableFormat::kMarkdown) {
+    out += "# " + experiment + ": evalrun summary\n\n" + Legend(summary, options) + "\n";
+    for (const std::string& metric : metrics) {
+      const MetricInfo info = ParseMetric(metric);
+      const std::string title = capitalised(info.title);
+      const MetricTableText text = MetricTable(summary, info, format, options);
+      out += "\n## " + title + "\n\n" + RenderTables(text, format, "");
+      if (const std::string notes = Notes(text.notes, alpha, format); !notes.empty())
+        out += "\n" + notes;
     }
     out +=
         "\n## Training and timing\n\nTrials summed over conditions; times are the median "
@@ -605,6 +1016,7 @@ std::string SummaryReport(const json& summary, TableFormat format) {
   for (char& c : label_key)
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-') c = '-';
   out += "% evalrun summary of experiment " + experiment + "; needs \\usepackage{booktabs}\n";
+  out += "% " + Legend(summary, options) + "\n";
   auto float_table = [&](const std::string& body, const std::string& caption,
                          const std::string& key) {
     std::string tex = "\n\\begin{table}[ht]\n\\centering\n\\caption{" + caption + "}\n";
@@ -613,11 +1025,14 @@ std::string SummaryReport(const json& summary, TableFormat format) {
   };
   for (const std::string& metric : metrics) {
     const MetricInfo info = ParseMetric(metric);
+    const MetricTableText text = MetricTable(summary, info, format, options);
     const std::string caption =
         fmt::format("{}: {}; {} is better, best in bold.", label, LatexEscape(info.title),
                     info.higher_is_better ? "higher" : "lower");
-    out += float_table(ToLatex(MetricTable(summary, info, format), MetricComment(summary, info)),
-                       caption, info.name);
+    std::string body = RenderTables(text, format, MetricComment(summary, info));
+    if (const std::string notes = Notes(text.notes, alpha, format); !notes.empty())
+      body += "\\par\\footnotesize " + notes;
+    out += float_table(body, caption, info.name);
   }
   out += float_table(ToLatex(TimingTable(summary, format),
                              "evalrun: experiment " + experiment + ", training and timing"),
@@ -685,6 +1100,90 @@ std::string ConfusionTables(const json& confusion, TableFormat format) {
     out += format == TableFormat::kLatex ? "" : "confusion: " + title + "\n\n";
     out += Render(table, format,
                   Experiment(confusion) + ": confusion of " + title + " (true x predicted)");
+  }
+  return out;
+}
+
+}  // namespace evalrun
+
+namespace evalrun {
+
+std::string PairwiseTables(const json& summary, TableFormat format) {
+  CheckSummaryShape(summary, "summary");
+  const PairwiseIndex index(summary);  // checks the entries' shape
+  const auto pairwise = summary.find("pairwise");
+  if (pairwise == summary.end() || pairwise->empty())
+    return "no pairwise tests: the run has fewer than two rows (or was written before evalrun "
+           "compared them)\n";
+  const std::vector<std::string> keys = SweepKeys(summary);
+  const std::vector<std::string> descriptors = SummaryDescriptors(summary);
+  if (format == TableFormat::kCsv) {
+    Table table;
+    table.header = {"metric"};
+    table.header.insert(table.header.begin(), keys.begin(), keys.end());
+    for (const char* column :
+         {"first", "second", "n", "both", "first_only", "second_only", "neither", "p", "p_holm"})
+      table.header.push_back(column);
+    for (const json& entry : *pairwise)
+      for (const json& pair : entry["pairs"]) {
+        std::vector<std::string> cells;
+        for (const std::string& key : keys) {
+          const auto value = entry["condition"].find(key);
+          cells.push_back(value == entry["condition"].end() ? "" : ValueText(*value));
+        }
+        cells.push_back(entry["metric"].get<std::string>());
+        for (const char* column : {"first", "second", "n", "both", "first_only", "second_only",
+                                   "neither", "p", "p_holm"}) {
+          const auto value = pair.find(column);
+          cells.push_back(value == pair.end()        ? std::string()
+                          : value->is_number_float() ? RawNumber(value->get<double>())
+                                                     : ValueText(*value));
+        }
+        table.AddRow(std::move(cells));
+      }
+    return ToCsv(table);
+  }
+  std::string out;
+  for (const json& entry : *pairwise) {
+    const std::string metric = entry["metric"].get<std::string>();
+    const std::string condition = ConditionLabel(entry["condition"], keys);
+    // Discordant counts by ordered pair: (row only, column only).
+    std::map<std::pair<std::string, std::string>, std::pair<long long, long long>> discordant;
+    for (const json& pair : entry["pairs"]) {
+      const std::string a = pair["first"], b = pair["second"];
+      const auto a_only = static_cast<long long>(NumberOr(pair, "first_only", 0));
+      const auto b_only = static_cast<long long>(NumberOr(pair, "second_only", 0));
+      discordant[{a, b}] = {a_only, b_only};
+      discordant[{b, a}] = {b_only, a_only};
+    }
+    Table table;
+    table.header = {"row vs column"};
+    table.right_align = {false};
+    for (const std::string& d : descriptors) table.header.push_back(PlainText(d, format));
+    table.right_align.resize(table.header.size(), true);
+    for (const std::string& a : descriptors) {
+      std::vector<std::string> cells = {PlainText(a, format)};
+      for (const std::string& b : descriptors) {
+        const double p = index.HolmP(entry["condition"], metric, a, b);
+        if (a == b || std::isnan(p)) {
+          cells.push_back(Dash(format));
+          continue;
+        }
+        const auto [a_only, b_only] = discordant[{a, b}];
+        const std::string text = fmt::format("{:.2g}", p);
+        cells.push_back((p < index.alpha() ? Bold(text, format) : text) +
+                        fmt::format(" ({}:{})", a_only, b_only));
+      }
+      table.AddRow(std::move(cells));
+    }
+    if (!out.empty()) out += "\n";
+    if (format != TableFormat::kLatex)
+      out += fmt::format(
+          "pairwise {}, {}: Holm-adjusted exact McNemar p (right only in the row "
+          ": right only in the column); bold below {:g}\n\n",
+          metric, condition, index.alpha());
+    out += Render(table, format,
+                  fmt::format("{}: pairwise {} tests, {}", Experiment(summary), metric, condition));
   }
   return out;
 }

@@ -14,10 +14,34 @@
 
 namespace evalrun {
 
-enum class TableFormat { kMarkdown, kLatex, kCsv };
+enum class TableFormat { kMarkdown, kLatex, kCsv, kHtml };
 
-// "md" (or "markdown"), "latex" (or "tex"), "csv"; anything else is an InputError listing them.
+// "md" (or "markdown"), "latex" (or "tex"), "csv", "html" (a fragment: tables, headings and
+// notes, as the HTML report holds them); anything else is an InputError listing them.
 TableFormat ParseTableFormat(std::string_view text);
+
+// How a cell shows the interval of its value (summary.json's *_ci): "83.3 ±9.3" (the larger
+// distance from the value to a bound: Wilson intervals are not symmetric), "83.3 [74.0, 90.0]",
+// or the value alone. Cells without an interval show the value alone in every style.
+enum class IntervalStyle { kPlusMinus, kBounds, kNone };
+
+// "pm", "bounds", "none"; anything else is an InputError listing them.
+IntervalStyle ParseIntervalStyle(std::string_view text);
+
+// How a metric's table is laid out. Columns: descriptors as rows, every condition a column.
+// Grid: one table per descriptor, one sweep axis as rows (the object axis of `report
+// --by-object`, else the first), the other axes' combinations as columns, which reads better
+// than 21 columns for a 7 x 3 sweep. Auto: grid with two or more axes, else columns. CSV is
+// always columns (one line per descriptor, machine-readable).
+enum class TableLayout { kAuto, kColumns, kGrid };
+
+// "auto", "columns", "grid"; anything else is an InputError listing them.
+TableLayout ParseTableLayout(std::string_view text);
+
+struct TableOptions {
+  IntervalStyle intervals = IntervalStyle::kPlusMinus;
+  TableLayout layout = TableLayout::kAuto;
+};
 
 // One metric of a summary row, resolved: where it is and how to show it.
 struct MetricInfo {
@@ -27,6 +51,12 @@ struct MetricInfo {
   bool is_rate = false;           // stored as a fraction in [0, 1], shown in percent
   bool higher_is_better = false;  // rates: higher; errors and times: lower
   int decimals = 1;               // shown with this many decimals (in percent for rates)
+  // Where its interval is: the path with "_ci" after the last key ({"rot_err_deg",
+  // "median_ci"}); rmse and p95 have none.
+  std::vector<std::string> interval_path;
+  // Rates that summary.json's "pairwise" tests (recognition_rate, pose_success_rate): their
+  // tables mark the best row by significance, not by value alone.
+  bool paired = false;
 };
 
 // recognition_rate, pose_success_rate, rot_err_deg[.mean|.median|.rmse],
@@ -38,6 +68,14 @@ MetricInfo ParseMetric(const std::string& metric);
 // The metric's value in a summary row; NaN when it is null (no scored trials) or absent.
 // A value of another type is an InputError.
 double MetricValue(const nlohmann::json& row, const MetricInfo& metric);
+
+// The metric's interval in a summary row: NaN bounds when it is null or absent; anything but
+// [number, number] is an InputError.
+std::pair<double, double> MetricInterval(const nlohmann::json& row, const MetricInfo& metric);
+
+// `object[key]` when `object` is an object holding a number there, else `fallback`: for the
+// optional numbers of a summary another program may have written.
+double NumberOr(const nlohmann::json& object, const char* key, double fallback);
 
 // Throws InputError "SOURCE: rows[3].descriptor: expected a string, found 42" unless `summary`
 // is an object with a "rows" array of objects that each have a string "descriptor" and an
@@ -86,12 +124,18 @@ std::vector<std::string> SweepKeys(const nlohmann::json& summary);
 
 // One metric as a table: descriptors as rows in SummaryDescriptors order, SummaryColumns as
 // columns. Markdown and LaTeX show rates in percent with 1 decimal, errors (deg, mm) with 1 and
-// times (ms) with 2, a missing row or NaN as "–" (Markdown) / "--" (LaTeX), and the best value
-// of each column in bold (ties all bold, compared as shown; no bold with a single descriptor).
-// LaTeX is a booktabs tabular preceded by a comment naming experiment and metric. CSV holds the
-// raw stored numbers (fractions for rates), unbolded, empty for NaN.
+// times (ms) with 2, each with its interval in `options.intervals` style, a missing row or NaN
+// as "–" (Markdown) / "--" (LaTeX), and the best value of each column in bold (ties all bold,
+// compared as shown; no bold with a single descriptor). A paired rate whose column has
+// "pairwise" tests instead bolds the best row and every row not significantly worse than it
+// (Holm-adjusted McNemar p >= 1 - statistics.confidence): ties shown as ties; a best row
+// significantly better than every other carries a dagger, and a footnote under the table gives
+// its p-value against the runner-up. LaTeX is a booktabs tabular preceded by a comment naming
+// experiment and metric. CSV holds the raw stored numbers (fractions for rates), unbolded,
+// empty for NaN.
 std::string SummaryTable(const nlohmann::json& summary, TableFormat format,
-                         const std::string& metric = "recognition_rate");
+                         const std::string& metric = "recognition_rate",
+                         const TableOptions& options = {});
 
 // The whole summary.md / summary.tex: a title, one table per metric (recognition rate, pose
 // success rate, median rotation error, median translation error, median feature time), then a
@@ -99,8 +143,17 @@ std::string SummaryTable(const nlohmann::json& summary, TableFormat format,
 // conditions, training views and seconds (from the first condition that has them: training is
 // shared by all test conditions), and the median over conditions of each condition's median
 // feature / match / pose time. For kCsv it is instead one long-form CSV, a line per
-// (descriptor, condition) with every statistic, which spreadsheets and pandas read directly.
-std::string SummaryReport(const nlohmann::json& summary, TableFormat format);
+// (descriptor, condition) with every statistic and the bounds (_low, _high) of the headline
+// ones' intervals, which spreadsheets and pandas read directly.
+std::string SummaryReport(const nlohmann::json& summary, TableFormat format,
+                          const TableOptions& options = {});
+
+// summary.json's "pairwise" as tables, one per condition and rate: the rows' descriptors on
+// both axes, each cell the Holm-adjusted McNemar p-value of the pair (bold below the
+// significance level) with the discordant counts "p (a:b)"; CSV is one long form: condition
+// columns, metric, first, second, n, first_only, second_only, p, p_holm. For `evalrun report
+// --pairwise`; a summary without "pairwise" (one descriptor) gives a one-line note.
+std::string PairwiseTables(const nlohmann::json& summary, TableFormat format);
 
 // MakeConfusion's matrices as tables, one per pipeline and condition under a heading naming
 // both: true objects as rows, predicted objects (then "none": no standing prediction) as

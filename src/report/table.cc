@@ -56,6 +56,21 @@ std::string ToMarkdown(const Table& table) {
   return out;
 }
 
+std::string ToHtml(const Table& table) {
+  auto right = [&table](size_t c) { return c < table.right_align.size() && table.right_align[c]; };
+  std::string out = "<table class=\"sortable\"><thead><tr>";
+  for (size_t c = 0; c < table.header.size(); ++c)
+    out += (right(c) ? "<th class=\"num\">" : "<th>") + table.header[c] + "</th>";
+  out += "</tr></thead><tbody>\n";
+  for (const auto& row : table.rows) {
+    out += "<tr>";
+    for (size_t c = 0; c < table.header.size(); ++c)
+      out += (right(c) ? "<td class=\"num\">" : "<td>") + (c < row.size() ? row[c] : "") + "</td>";
+    out += "</tr>\n";
+  }
+  return out + "</tbody></table>\n";
+}
+
 std::string ToCsv(const Table& table) {
   std::string out;
   auto line = [&out](const std::vector<std::string>& cells) {
@@ -118,6 +133,32 @@ std::vector<std::vector<std::string>> ParseCsv(const std::string& text, const st
     rows.push_back(std::move(row));
   }
   return rows;
+}
+
+std::string XmlEscape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        out += static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n' ? ' ' : c;
+    }
+  }
+  return out;
 }
 
 }  // namespace evalrun

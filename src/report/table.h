@@ -16,10 +16,17 @@ struct Table {
 
 // GitHub-flavoured Markdown, columns padded so the text form is readable in a terminal too.
 std::string ToMarkdown(const Table& table);
+// An HTML <table class="sortable"> (header in <thead>, right-aligned columns with class
+// "num"). Cells are HTML already: the caller escapes text (XmlEscape) and may mark it up.
+std::string ToHtml(const Table& table);
 // RFC 4180 CSV: cells with commas, quotes or newlines are quoted.
 std::string ToCsv(const Table& table);
 // Parses RFC 4180 CSV (what ToCsv writes): quoted cells may hold commas, quotes ("") and
 // newlines. Throws InputError naming `source` on an unterminated quote.
 std::vector<std::vector<std::string>> ParseCsv(const std::string& text, const std::string& source);
+
+// Text for XML and SVG content and attribute values: & < > " ' escaped, and the control
+// characters XML 1.0 does not allow (all but tab and newline) replaced by spaces.
+std::string XmlEscape(const std::string& text);
 
 }  // namespace evalrun

@@ -119,6 +119,13 @@ void SweepAxis::Check() const {
   }
 }
 
+void OutputOptions::Check() const { CheckRange("gallery", gallery, 0, 1000); }
+
+void ReportOptions::Check() const {
+  CheckRange("confidence", confidence, 0.5, 0.999);
+  CheckRange("bootstrap", bootstrap, 0, 100000);
+}
+
 void LimitsOptions::Check() const {
   CheckRange("max_trials", static_cast<double>(max_trials), 1, 1e12);
   CheckRange("max_conditions", static_cast<double>(max_conditions), 1, 1e12);
@@ -143,6 +150,7 @@ constexpr FixedKey kFixedKeys[] = {
     {"camera", "the test renderers are made once per worker"},
     {"render", "the test renderers are made once per worker"},
     {"limits", "they bound the whole run"},
+    {"report", "the summary's statistics are computed once per run"},
     {"scenes.files", "the scene pictures and BOP files follow the run's scenes"},
     {"scenes.pictures", "the pictures are written once per run"},
     {"pose.model_points", "the object models are built once"},

@@ -91,6 +91,8 @@ struct OutputOptions {
   bool write_views = false;
   std::string cache_folder;  // default results/.cache, relative to the working directory
   bool plots = true;
+  bool html = true;
+  int gallery = 8;
 
   template <class V>
   void VisitFields(V& v) {
@@ -100,7 +102,29 @@ struct OutputOptions {
     v("cache_folder", cache_folder,
       "where trained databases are cached (default results/.cache; --cache overrides)");
     v("plots", plots, "write plots/*.svg of every numeric sweep axis");
+    v("html", html,
+      "write report/index.html at the end of the run: a self-contained page with the tables, "
+      "plots, confusions, a failure gallery and every trial (evalrun report DIR --html)");
+    v("gallery", gallery, "trials per pipeline in the HTML report's failure gallery (0: none)");
   }
+  void Check() const;
+};
+
+// How sure the numbers are: the intervals and paired tests of summary.json and the tables.
+struct ReportOptions {
+  double confidence = 0.95;
+  int bootstrap = 1000;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v("confidence", confidence,
+      "two-sided coverage of every interval, and the level of the paired tests: 0.95 gives "
+      "95 % intervals and calls a difference significant at p < 0.05");
+    v("bootstrap", bootstrap,
+      "resamples of the seeded bootstrap behind the intervals of medians and means of errors "
+      "and times (0: none)");
+  }
+  void Check() const;
 };
 
 // One sweep axis: a config key and the values it takes. Keys are config key paths
@@ -171,6 +195,7 @@ struct ExperimentOptions {
   MetricsOptions metrics;
   std::vector<SweepAxis> sweep;
   OutputOptions output;
+  ReportOptions report;
   LimitsOptions limits;
 
   template <class V>
@@ -212,6 +237,7 @@ struct ExperimentOptions {
       "conditions: [{\"key\": \"perturb.depth_noise.sigma_mm\", \"values\": [0, 2, 4]}, "
       "...]; several axes form a grid");
     v("output", output, "output settings");
+    v("report", report, "confidence intervals and paired significance tests in the summary");
     v("limits", limits, "bounds on the run's size, checked before any work");
   }
   void Check() const;

@@ -25,6 +25,8 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "test_config.h"
 
@@ -430,7 +432,8 @@ TEST_F(RunCliTest, ShardsMergeToTheUnshardedRun) {
   const json full = LoadJson(reference / "summary.json");
   const json joined = LoadJson(m / "summary.json");
   EXPECT_EQ(StripRows(full, {"time_ms", "train"}), StripRows(joined, {"time_ms", "train"}));
-  for (const char* key : {"experiment", "sweep", "descriptors", "top_k"})
+  // Intervals are in the rows; the paired tests between rows are the same as well.
+  for (const char* key : {"experiment", "sweep", "descriptors", "top_k", "statistics", "pairwise"})
     EXPECT_EQ(full.at(key), joined.at(key)) << key;
   for (const char* file : {"summary.md", "summary.tex", "manifest.json"})
     EXPECT_TRUE(fs::exists(m / file)) << file;
@@ -522,6 +525,18 @@ TEST_F(RunCliTest, CheckAgainstBaselines) {
   EXPECT_NE(fell.out.find("-20.0 pp"), std::string::npos) << fell.out;
   // The results of a failed check are still written.
   EXPECT_TRUE(fs::exists(folder_ / "fell" / "summary.json"));
+  // ... and so is the comparison for other CI systems.
+  const fs::path junit = folder_ / "ci" / "check.xml", md = folder_ / "ci" / "check.md";
+  fs::create_directories(folder_ / "ci");
+  const Result reported =
+      check("reported", doctored_path, {"--junit", junit.string(), "--summary-md", md.string()});
+  EXPECT_EQ(reported.exit_code, 1) << reported.out << reported.err;
+  const std::string xml = Slurp(junit);
+  EXPECT_NE(xml.find("failures=\"1\""), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<failure message=\"fell by more than 2 pp"), std::string::npos) << xml;
+  EXPECT_NE(Slurp(md).find("evalrun check FAILED"), std::string::npos) << Slurp(md);
+  ExpectOneLineError(RunInto(config, folder_ / "nojunit", {"--junit", junit.string()}),
+                     "--junit and --summary-md: expected --check BASELINE");
   const Result tolerated = check("tolerated", doctored_path, {"--tolerance", "0.5"});
   EXPECT_EQ(tolerated.exit_code, 0) << tolerated.out << tolerated.err;
 
@@ -558,6 +573,116 @@ TEST_F(RunCliTest, CheckAgainstBaselines) {
   EXPECT_LT(seconds, 5.0);
   // A bad tolerance too.
   ExpectOneLineError(check("neg", baseline.string(), {"--tolerance", "-0.1"}), "--tolerance");
+}
+
+// Intervals, paired tests and planning from the command line.
+TEST_F(RunCliTest, PlanPairwiseAndIntervals) {
+  const fs::path reference = Reference();
+  const Result plan = Run({"plan", Config(), "--from", reference.string(), "--detect", "0.1"});
+  ASSERT_EQ(plan.exit_code, 0) << plan.err;
+  for (const char* part : {"| test cases per condition | 16 ", "| 64 ", "mean per-stage times",
+                           "To detect 10.0 points below", "two independent rates"})
+    EXPECT_NE(plan.out.find(part), std::string::npos) << part << " in\n" << plan.out;
+  ExpectOneLineError(Run({"plan", Config(), "--detect", "2"}), "--detect: expected");
+  ExpectOneLineError(Run({"plan", Config(), "--from", (folder_ / "none").string()}), "none");
+
+  const Result pairwise = Run({"report", reference.string(), "--pairwise"});
+  ASSERT_EQ(pairwise.exit_code, 0) << pairwise.err;
+  EXPECT_NE(pairwise.out.find("pairwise recognition_rate"), std::string::npos) << pairwise.out;
+  const Result bounds = Run({"report", reference.string(), "--intervals", "bounds"});
+  ASSERT_EQ(bounds.exit_code, 0) << bounds.err;
+  EXPECT_NE(bounds.out.find(" ["), std::string::npos) << bounds.out;
+  const Result plain = Run({"report", reference.string(), "--intervals", "none"});
+  EXPECT_EQ(plain.out.find("±"), std::string::npos) << plain.out;
+  ExpectOneLineError(Run({"report", reference.string(), "--intervals", "sd"}),
+                     "intervals: expected pm|bounds|none");
+}
+
+// Debian's headless Chromium (scripts/setup --tests installs it), or "".
+std::string Chromium() {
+  for (const char* path : {"/usr/bin/chromium", "/usr/bin/chromium-browser"})
+    if (fs::exists(path)) return path;
+  return "";
+}
+
+// Runs Chromium headless on `page` with `what` (--dump-dom, --screenshot=FILE), the flags a
+// machine without network needs; stdout to `out`. Its exit code.
+int Browse(const std::string& chromium, const fs::path& page, const std::string& what,
+           const fs::path& profile, const fs::path& out) {
+  const std::string command =
+      "timeout 120 " + chromium +
+      " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+      "--disable-background-networking --disable-component-update --disable-sync "
+      "--window-size=1280,2400 --user-data-dir=" +
+      profile.string() + " " + what + " file://" + page.string() + " >" + out.string() +
+      " 2>/dev/null";
+  return std::system(command.c_str());
+}
+
+TEST_F(RunCliTest, HtmlReportIsCompleteAndShowsInABrowser) {
+  const fs::path reference = Reference();
+  const fs::path page = reference / "report" / "index.html";
+  ASSERT_TRUE(fs::exists(page)) << "every run writes its HTML report";
+  const std::string html = Slurp(page);
+  for (const char* section : {"id=\"context\"", "id=\"summary\"", "id=\"plots\"",
+                              "id=\"pipelines\"", "id=\"gallery\"", "id=\"trials\""})
+    EXPECT_NE(html.find(section), std::string::npos) << section;
+  // Offline: nothing fetched from anywhere.
+  for (const char* remote : {"src=\"http", "href=\"http", "<link", "@import", "src=\"//"})
+    EXPECT_EQ(html.find(remote), std::string::npos) << remote;
+  // Every gallery image is there: the worst trials of both rows, their pictures on disk.
+  size_t images = 0;
+  for (size_t at = html.find("<img src=\""); at != std::string::npos;
+       at = html.find("<img src=\"", at + 1)) {
+    const size_t start = at + 10, end = html.find('"', start);
+    const std::string source = html.substr(start, end - start);
+    EXPECT_TRUE(fs::exists(reference / "report" / source)) << source;
+    ++images;
+  }
+  EXPECT_GE(images, 2u * 4u);  // at least one trial per row, four pictures each
+  // Again on request, elsewhere; a bad request is a one-line error.
+  const fs::path again = folder_ / "again";
+  const Result report = Run({"report", reference.string(), "--html", "--out", again.string()});
+  ASSERT_EQ(report.exit_code, 0) << report.err;
+  EXPECT_TRUE(fs::exists(again / "index.html"));
+  ExpectOneLineError(Run({"report", (reference / "summary.json").string(), "--html"}),
+                     "--html: expected a results folder");
+  ExpectOneLineError(Run({"report", reference.string(), "--html", "--gallery", "-1"}), "--gallery");
+
+  const std::string chromium = Chromium();
+  if (chromium.empty()) {
+    if (std::getenv("EVALRUN_BROWSER_TESTS") != nullptr)
+      FAIL()
+          << "EVALRUN_BROWSER_TESTS is set but chromium is not installed (scripts/setup --tests)";
+    GTEST_SKIP() << "chromium is not installed: scripts/setup --tests installs it";
+  }
+  // As a person sees it: the script ran (the trial table filled its first page), the plots and
+  // tables are in the page.
+  ASSERT_EQ(Browse(chromium, page, "--dump-dom", folder_ / "profile", folder_ / "dom.html"), 0);
+  const std::string dom = Slurp(folder_ / "dom.html");
+  EXPECT_NE(dom.find("64 of 64 trials, page 1 of 1"), std::string::npos) << dom.substr(0, 2000);
+  size_t plots = 0;
+  for (size_t at = dom.find("<svg"); at != std::string::npos; at = dom.find("<svg", at + 1))
+    ++plots;
+  EXPECT_EQ(plots, 4u);  // recognition, pose success, rotation, translation vs sigma_mm
+  EXPECT_GE(std::count(dom.begin(), dom.end(), '\n'), 100) << "a page, not an error";
+  // And not blank: a screenshot of many colours, no single one covering nearly all of it.
+  const fs::path shot = folder_ / "shot.png";
+  ASSERT_EQ(Browse(chromium, page, "--screenshot=" + shot.string(), folder_ / "profile",
+                   folder_ / "shot.log"),
+            0);
+  const cv::Mat image = cv::imread(shot.string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(image.empty());
+  std::map<uint32_t, size_t> colours;
+  for (int y = 0; y < image.rows; ++y)
+    for (int x = 0; x < image.cols; ++x) {
+      const cv::Vec3b p = image.at<cv::Vec3b>(y, x);
+      ++colours[(uint32_t{p[0]} << 16) | (uint32_t{p[1]} << 8) | p[2]];
+    }
+  size_t most = 0;
+  for (const auto& [colour, count] : colours) most = std::max(most, count);
+  EXPECT_GT(colours.size(), 200u);
+  EXPECT_LT(static_cast<double>(most) / (image.rows * image.cols), 0.9);
 }
 
 // ---- 5. cache ----------------------------------------------------------------------------

@@ -32,7 +32,7 @@ TEST(CheckTest, ADropBeyondToleranceIsOneRegression) {
   baseline["rows"][1]["recognition_rate"] = 0.95;  // run has 0.85
   const CheckResult result = CheckAgainstBaseline(OneAxisSummary(), baseline, kBaseline, {});
   ASSERT_EQ(result.regressions.size(), 1u);
-  const Regression& r = result.regressions[0];
+  const RateChange& r = result.regressions[0];
   EXPECT_EQ(r.descriptor, "esf");
   EXPECT_EQ(r.condition, "sigma_mm=2");
   EXPECT_EQ(r.metric, "recognition_rate");

@@ -72,10 +72,11 @@ TEST(SummaryTableTest, UnknownMetricAndFormatListTheChoices) {
   ExpectInputError([] { SummaryTable(OneAxisSummary(), TableFormat::kMarkdown, "speed"); },
                    {"metric", "recognition_rate", "time_ms", "\"speed\""});
   ExpectInputError([] { ParseMetric("add_mm.rmse"); }, {"add_mm[.mean|.median]"});
-  ExpectInputError([] { ParseTableFormat("html"); }, {"md|latex|csv", "\"html\""});
+  ExpectInputError([] { ParseTableFormat("docx"); }, {"md|latex|csv|html", "\"docx\""});
   EXPECT_EQ(ParseTableFormat("md"), TableFormat::kMarkdown);
   EXPECT_EQ(ParseTableFormat("latex"), TableFormat::kLatex);
   EXPECT_EQ(ParseTableFormat("csv"), TableFormat::kCsv);
+  EXPECT_EQ(ParseTableFormat("html"), TableFormat::kHtml);
 }
 
 TEST(SummaryTableTest, LatexHasBooktabsEscapesAndBold) {
@@ -141,7 +142,10 @@ TEST(SummaryTableTest, TwoAxesGiveEveryCombinationLastAxisFastest) {
       "sigma_mm=0, fraction=0.1", "sigma_mm=0, fraction=0.2", "sigma_mm=0, fraction=0.3",
       "sigma_mm=2, fraction=0.1", "sigma_mm=2, fraction=0.2", "sigma_mm=2, fraction=0.3"};
   for (size_t c = 0; c < 6; ++c) EXPECT_EQ(columns[c].label, expected[c]);
-  const std::vector<std::string> lines = Lines(SummaryTable(summary, TableFormat::kMarkdown));
+  TableOptions columns_layout;
+  columns_layout.layout = TableLayout::kColumns;
+  const std::vector<std::string> lines =
+      Lines(SummaryTable(summary, TableFormat::kMarkdown, "recognition_rate", columns_layout));
   std::vector<std::string> header = Split(lines[0], '|');
   ASSERT_EQ(header.size(), 9u);  // "" before the first bar, descriptor, 6 columns, "" after
   for (size_t c = 0; c < 6; ++c) EXPECT_NE(header[c + 2].find(expected[c]), std::string::npos);
@@ -152,6 +156,21 @@ TEST(SummaryTableTest, TwoAxesGiveEveryCombinationLastAxisFastest) {
   EXPECT_NE(cells[4].find("30.0"), std::string::npos);
   EXPECT_NE(cells[5].find("30.0"), std::string::npos);  // sigma 2 (0.2) + fraction 0.1
   EXPECT_NE(cells[7].find("50.0"), std::string::npos);
+
+  // By default two axes read as a grid: per descriptor, the first axis as rows, the second as
+  // columns.
+  const std::vector<std::string> grid = Lines(SummaryTable(summary, TableFormat::kMarkdown));
+  ASSERT_GE(grid.size(), 6u);
+  EXPECT_EQ(grid[0], "**esf**");
+  const std::vector<std::string> grid_header = Split(grid[2], '|');
+  ASSERT_EQ(grid_header.size(), 6u);  // "", sigma_mm, 3 fractions, ""
+  EXPECT_NE(grid_header[1].find("sigma_mm"), std::string::npos);
+  EXPECT_NE(grid_header[2].find("fraction=0.1"), std::string::npos);
+  const std::vector<std::string> second = Split(grid[5], '|');  // sigma 2
+  EXPECT_NE(second[1].find("2"), std::string::npos);
+  EXPECT_NE(second[2].find("30.0"), std::string::npos);
+  EXPECT_NE(second[4].find("50.0"), std::string::npos);
+  ExpectInputError([] { ParseTableLayout("rows"); }, {"layout: expected auto|columns|grid"});
 }
 
 TEST(SummaryTableTest, NoSweepIsOneColumnAllAndMissingRowsAreDashes) {
