@@ -215,7 +215,7 @@ int RunTrials(const RunArguments& args, const Experiment& experiment, const Cata
   if (options.output.html && settings.shard_count == 1) {
     try {
       WriteHtml(folder, folder + "/report", options.output.gallery);
-    } catch (const InputError& e) {
+    } catch (const std::exception& e) {  // a view of the results: never their exit code
       Log(LogLevel::kWarning, "report: no HTML report: {}", e.what());
     }
   }
@@ -624,7 +624,7 @@ int Merge(const std::vector<std::string>& folders, const std::string& out, bool 
   if (experiment.options.output.html) {
     try {
       WriteHtml(out, out + "/report", experiment.options.output.gallery);
-    } catch (const InputError& e) {
+    } catch (const std::exception& e) {  // a view of the results: never their exit code
       Log(LogLevel::kWarning, "report: no HTML report: {}", e.what());
     }
   }

@@ -284,10 +284,12 @@ std::string TrialsSection(const std::vector<TrialRow>& rows, const std::vector<S
                             number(row.trans_err_mm), number(row.inlier_fraction),
                             number(row.t_feature_ms), row.message});
   }
-  std::string blob = data.dump();
-  // Inside <script>, "</" would end it early; "<\/" is the same JSON.
-  for (size_t at = blob.find("</"); at != std::string::npos; at = blob.find("</", at + 3))
-    blob.replace(at, 2, "<\\/");
+  // Invalid UTF-8 in a cell (an edited trials.csv) becomes U+FFFD rather than an error.
+  const std::string dumped = data.dump(-1, ' ', false, json::error_handler_t::replace);
+  // Inside <script> any "<" could start "</script" or "<!--": "\u003c" is the same JSON.
+  std::string blob;
+  blob.reserve(dumped.size());
+  for (char c : dumped) blob += c == '<' ? std::string("\\u003c") : std::string(1, c);
   std::string html = "<section id=\"trials\"><h2>Trials</h2>\n<div id=\"trial-controls\">";
   for (const char* filter : {"descriptor", "object", "condition", "status"})
     html += fmt::format(

@@ -11,6 +11,7 @@ namespace evalrun {
 namespace {
 
 constexpr int64_t kMaxTrials = 10000000;  // a row; limits.max_trials bounds a whole run
+constexpr int64_t kMaxTrialIndex = int64_t{1} << 50;
 
 std::string Bits(const std::vector<TrialOutcome>& outcomes, bool TrialOutcome::*field) {
   std::string hex((outcomes.size() + 3) / 4, '0');
@@ -81,9 +82,10 @@ std::optional<std::vector<TrialOutcome>> DecodeOutcomes(const nlohmann::json& ro
         !range[1].is_number_integer())
       throw fail("trials as [first, last] integer pairs");
     const int64_t first = range[0].get<int64_t>(), last = range[1].get<int64_t>();
-    if (first < next || last < first || last - first >= kMaxTrials ||
-        count + (last - first + 1) > kMaxTrials)
-      throw fail("increasing, disjoint trial ranges of at most 10^7 trials in all");
+    // Trials are plan indices: from 0, and far below where last - first + 1 could overflow.
+    if (first < 0 || first < next || last < first || last >= kMaxTrialIndex ||
+        last - first >= kMaxTrials || count + (last - first + 1) > kMaxTrials)
+      throw fail("increasing, disjoint ranges of trials from 0, at most 10^7 trials in all");
     ranges.emplace_back(first, last);
     count += last - first + 1;
     next = last + 1;

@@ -58,7 +58,8 @@ Measured Measure(const nlohmann::json& summary) {
                       Number(row, {"time_ms", "preprocess", "mean"}));
     if (const double seconds = Number(row, {"train", "seconds"}); std::isfinite(seconds))
       train.emplace(name, seconds);  // shared by the conditions: the first
-    if (const double rate = Number(row, {"recognition_rate"}); std::isfinite(rate))
+    // Only what a rate can be: a summary another program wrote may hold anything.
+    if (const double rate = Number(row, {"recognition_rate"}); rate >= 0 && rate <= 1)
       rates.push_back(rate);
   }
   if (!rates.empty()) {
@@ -75,8 +76,8 @@ Measured Measure(const nlohmann::json& summary) {
           entry.contains("pairs"))
         for (const nlohmann::json& pair : entry["pairs"]) {
           const double n = Number(pair, {"n"});
-          if (n > 0)
-            shares.push_back((Number(pair, {"first_only"}) + Number(pair, {"second_only"})) / n);
+          const double share = (Number(pair, {"first_only"}) + Number(pair, {"second_only"})) / n;
+          if (n > 0 && share > 0 && share <= 1) shares.push_back(share);
         }
   if (!shares.empty()) {
     std::sort(shares.begin(), shares.end());

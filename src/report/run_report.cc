@@ -263,6 +263,11 @@ std::vector<TrialOutcome> Outcomes(const std::vector<const TrialRow*>& group) {
   }
   std::sort(outcomes.begin(), outcomes.end(),
             [](const TrialOutcome& a, const TrialOutcome& b) { return a.trial < b.trial; });
+  for (size_t i = 1; i < outcomes.size(); ++i)
+    if (outcomes[i].trial == outcomes[i - 1].trial)
+      throw InputError(fmt::format(
+          "trials.csv: trial {}: expected one row per trial and descriptor, found two for \"{}\"",
+          outcomes[i].trial, group.front()->descriptor));
   return outcomes;
 }
 
@@ -299,8 +304,12 @@ std::vector<std::vector<const TrialRow*>> GroupTrials(
     if (row.detection || row.status == TrialStatus::kUnscored) continue;
     const auto c = condition_index.find(row.condition);
     const auto d = descriptor_index.find(row.descriptor);
-    EVALRUN_CHECK(c != condition_index.end() && d != descriptor_index.end(),
-                  "a row of a condition or descriptor the plan does not have");
+    // Rows read back from an edited trials.csv can name what the summary's plan lacks.
+    if (c == condition_index.end() || d == descriptor_index.end())
+      throw InputError(fmt::format(
+          "trials.csv: trial {}: expected a descriptor and condition of the run's summary.json, "
+          "found descriptor \"{}\" under {}",
+          row.trial, row.descriptor, nlohmann::json(row.condition).dump()));
     groups[c->second * descriptor_count + d->second].push_back(&row);
   }
   return groups;

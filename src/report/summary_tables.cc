@@ -1097,7 +1097,7 @@ std::string ConfusionTables(const json& confusion, TableFormat format) {
       table.AddRow(std::move(cells));
     }
     if (!out.empty()) out += "\n";
-    out += format == TableFormat::kLatex ? "" : "confusion: " + title + "\n\n";
+    out += format == TableFormat::kLatex ? "" : "confusion: " + PlainText(title, format) + "\n\n";
     out += Render(table, format,
                   Experiment(confusion) + ": confusion of " + title + " (true x predicted)");
   }
@@ -1181,7 +1181,7 @@ std::string PairwiseTables(const json& summary, TableFormat format) {
       out += fmt::format(
           "pairwise {}, {}: Holm-adjusted exact McNemar p (right only in the row "
           ": right only in the column); bold below {:g}\n\n",
-          metric, condition, index.alpha());
+          PlainText(metric, format), PlainText(condition, format), index.alpha());
     out += Render(table, format,
                   fmt::format("{}: pairwise {} tests, {}", Experiment(summary), metric, condition));
   }

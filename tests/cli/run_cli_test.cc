@@ -584,6 +584,14 @@ TEST_F(RunCliTest, PlanPairwiseAndIntervals) {
                            "To detect 10.0 points below", "two independent rates"})
     EXPECT_NE(plan.out.find(part), std::string::npos) << part << " in\n" << plan.out;
   ExpectOneLineError(Run({"plan", Config(), "--detect", "2"}), "--detect: expected");
+  // A summary another program wrote, with numbers no rate can be: left out, not a crash.
+  json odd = LoadJson(reference / "summary.json");
+  for (json& row : odd["rows"]) row["recognition_rate"] = 1.5;
+  for (json& entry : odd["pairwise"])
+    for (json& pair : entry["pairs"]) pair["first_only"] = 1e9;
+  const Result odd_plan = Run({"plan", Config(), "--from", Write("odd.json", odd.dump())});
+  EXPECT_EQ(odd_plan.exit_code, 0) << odd_plan.err;
+  EXPECT_NE(odd_plan.out.find("(the default)"), std::string::npos) << odd_plan.out;
   ExpectOneLineError(Run({"plan", Config(), "--from", (folder_ / "none").string()}), "none");
 
   const Result pairwise = Run({"report", reference.string(), "--pairwise"});

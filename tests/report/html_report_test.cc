@@ -38,6 +38,7 @@ std::vector<TrialRow> Rows() {
     rows.push_back(Row(t, "b", t != 5, 1.0));
   }
   rows.back().message = "a </script> in a message";
+  rows.front().message = "<!--<script> and invalid UTF-8: \xE9";
   return rows;
 }
 
@@ -76,9 +77,12 @@ TEST(HtmlReportTest, EverySectionAndEveryTrialWithoutARunToRecreate) {
         "id=\"trials\"", "<table class=\"sortable\">", "Recognition rate (%) per object",
         "took cone for cube", "evalrun show"})
     EXPECT_NE(html.find(part), std::string::npos) << part;
-  // The trials' blob cannot end its <script> early.
-  EXPECT_NE(html.find("a <\\/script> in a message"), std::string::npos);
+  // The trials' blob cannot end its <script> early, nor open a comment in it; bytes that are
+  // not UTF-8 are replaced, not an error.
+  EXPECT_NE(html.find("a \\u003c/script> in a message"), std::string::npos);
   EXPECT_EQ(html.find("a </script> in a message"), std::string::npos);
+  EXPECT_EQ(html.find("<!--<script>"), std::string::npos);
+  EXPECT_NE(html.find("invalid UTF-8: \xEF\xBF\xBD"), std::string::npos);
   // No sweep axis is numeric enough to plot? This one is: one value still makes plots.
   EXPECT_NE(html.find("<svg"), std::string::npos);
 }

@@ -129,15 +129,32 @@ TEST(SummaryStatisticsTest, MalformedOutcomesAreOneLineErrors) {
   const auto with = [](json outcomes) {
     return json{{"descriptor", "a"}, {"condition", json::object()}, {"outcomes", outcomes}};
   };
-  for (const json& bad :
-       {json::parse(R"({"trials": [[0, 3]], "correct": "f", "pose_ok": "ff"})"),
-        json::parse(R"({"trials": [[5, 3]], "correct": "", "pose_ok": ""})"),
-        json::parse(R"({"trials": [[0, 3], [2, 5]], "correct": "ff", "pose_ok": "ff"})"),
-        json::parse(R"({"trials": [[0, 99999999999]], "correct": "", "pose_ok": ""})"),
-        json::parse(R"({"trials": [[0, 3]], "correct": "z", "pose_ok": "f"})"),
-        json::parse(R"({"trials": 3, "correct": "f", "pose_ok": "f"})")})
+  for (
+      const json& bad :
+      {json::parse(R"({"trials": [[0, 3]], "correct": "f", "pose_ok": "ff"})"),
+       json::parse(R"({"trials": [[5, 3]], "correct": "", "pose_ok": ""})"),
+       json::parse(R"({"trials": [[0, 3], [2, 5]], "correct": "ff", "pose_ok": "ff"})"),
+       json::parse(R"({"trials": [[0, 99999999999]], "correct": "", "pose_ok": ""})"),
+       json::parse(R"({"trials": [[0, 3]], "correct": "z", "pose_ok": "f"})"),
+       json::parse(R"({"trials": 3, "correct": "f", "pose_ok": "f"})"),
+       // Ranges whose length would overflow, or that start below the plan's first trial.
+       json::parse(
+           R"({"trials": [[-9223372036854775808, 9223372036854775807]], "correct": "", "pose_ok": ""})"),
+       json::parse(R"({"trials": [[-4, -1]], "correct": "f", "pose_ok": "f"})")})
     testing::ExpectInputError([&] { DecodeOutcomes(with(bad), "base.json"); },
                               {"base.json: row a {}: outcomes: expected"});
+}
+
+TEST(SummaryStatisticsTest, RowsTheSummaryCannotPlaceAreOneLineErrors) {
+  // From an edited trials.csv: an unknown descriptor, or one trial twice.
+  std::vector<TrialRow> unknown = TwoRowTrials();
+  unknown[3].descriptor = "zzz";
+  testing::ExpectInputError([&] { MakeSummary(TwoRowPlan(), unknown); },
+                            {"trials.csv: trial 1", "\"zzz\""});
+  std::vector<TrialRow> twice = TwoRowTrials();
+  twice.push_back(twice[0]);
+  testing::ExpectInputError([&] { MakeSummary(TwoRowPlan(), twice); },
+                            {"trials.csv: trial 0", "one row per trial and descriptor"});
 }
 
 TEST(SummaryStatisticsTest, PairwiseMcNemarWithHolm) {
