@@ -143,8 +143,8 @@ class PerturbationChain {
 
 // The known types in their canonical chain order (scene, optics, sensor sampling, depth
 // sensor, colour sensor): none, distance, light_direction, ambient_ratio, colour_temperature,
-// occlusion, blur, resolution, depth_noise, kinect_noise, illumination, gain, gamma,
-// hue_shift, rgb_noise.
+// occlusion, clutter, background, blur, motion_blur, resolution, depth_noise, kinect_noise,
+// holes, flying_pixels, outliers, illumination, gain, gamma, hue_shift, rgb_noise, jpeg.
 const std::vector<std::string>& PerturbationTypes();
 
 // Creates one perturbation from a JSON object {"type": T, ...T's options} at `key_path` of

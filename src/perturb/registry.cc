@@ -14,10 +14,15 @@
 #include "perturb/colour_adjust.h"
 #include "perturb/depth_noise.h"
 #include "perturb/distance.h"
+#include "perturb/flying_pixels.h"
+#include "perturb/holes.h"
 #include "perturb/illumination.h"
+#include "perturb/jpeg.h"
 #include "perturb/kinect_noise.h"
 #include "perturb/lighting.h"
+#include "perturb/motion_blur.h"
 #include "perturb/occlusion.h"
+#include "perturb/outliers.h"
 #include "perturb/perturbation.h"
 #include "perturb/resolution.h"
 #include "perturb/rgb_noise.h"
@@ -63,14 +68,19 @@ const std::vector<Entry>& Entries() {
       MakeEntry<Clutter>("distractor spheres and boxes around the object (look-alike colour)"),
       MakeEntry<Background>("random colour blocks behind the object in the colour image"),
       MakeEntry<Blur>("Gaussian blur of the colour image"),
+      MakeEntry<MotionBlur>("motion blur of the colour image along a line"),
       MakeEntry<Resolution>("integer down-sampling, intrinsics changed to match"),
       MakeEntry<DepthNoise>("Gaussian depth noise (VOSCH)"),
       MakeEntry<KinectNoise>("Kinect v1 depth noise model (Nguyen et al. 2012)"),
+      MakeEntry<Holes>("blobs of lost depth (local dropout)"),
+      MakeEntry<FlyingPixels>("mixed depths along depth discontinuities"),
+      MakeEntry<Outliers>("spurious depth returns in front of and behind the object"),
       MakeEntry<Illumination>("light level in lux seen by a fixed-exposure camera (VCSH)"),
       MakeEntry<Gain>("display-space gain"),
       MakeEntry<Gamma>("display-space gamma"),
       MakeEntry<HueShift>("HSV hue rotation"),
       MakeEntry<RgbNoise>("Gaussian and salt-and-pepper colour noise"),
+      MakeEntry<Jpeg>("JPEG compression of the colour image"),
   };
   return *entries;
 }

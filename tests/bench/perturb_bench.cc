@@ -121,6 +121,12 @@ EVALRUN_PERTURB_BENCH(rgb_noise_salt_pepper,
                       R"([{"type": "rgb_noise", "sigma": 3, "salt_pepper_fraction": 0.05}])");
 EVALRUN_PERTURB_BENCH(blur_1px, R"([{"type": "blur", "sigma_px": 1}])");
 EVALRUN_PERTURB_BENCH(blur_2px, R"([{"type": "blur", "sigma_px": 2}])");
+EVALRUN_PERTURB_BENCH(holes, R"([{"type": "holes", "fraction": 0.2, "radius_px": 8}])");
+EVALRUN_PERTURB_BENCH(flying_pixels, R"([{"type": "flying_pixels", "probability": 0.5}])");
+EVALRUN_PERTURB_BENCH(jpeg_50, R"([{"type": "jpeg", "quality": 50}])");
+EVALRUN_PERTURB_BENCH(outliers, R"([{"type": "outliers", "fraction": 0.05}])");
+EVALRUN_PERTURB_BENCH(motion_blur_9px,
+                      R"([{"type": "motion_blur", "length_px": 9, "angle_deg": 30}])");
 BENCHMARK(BM_ChainCopy)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_BeforeRender, lighting_and_distance,
                   std::string(R"([{"type": "distance", "scale": 1.5},

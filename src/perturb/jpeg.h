@@ -1,0 +1,33 @@
+#pragma once
+
+#include "perturb/perturbation.h"
+
+namespace evalrun {
+
+// `jpeg`: the colour image saved as a JPEG of `quality` (1-100, libjpeg's scale through
+// OpenCV) and read back, as a camera streaming compressed frames delivers it: 8x8 block
+// artifacts, ringing at edges, chroma bleeding (ImageNet-C's "JPEG compression"; level 3 of the
+// corruption suite ~ quality 50, a typical webcam stream). Deterministic: no random draw.
+//   rgb: the decoded image;
+//   depth, mask, rectangle: unchanged.
+// Record: "psnr_db" (of the decoded image against the original, over the whole image; 99 when
+// they are equal).
+struct JpegOptions {
+  int quality = 50;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v("quality", quality, "JPEG quality, 1 (worst) to 100");
+  }
+  void Check() const { CheckRange("quality", quality, 1, 100); }
+};
+
+class Jpeg : public PerturbationWithOptions<JpegOptions> {
+ public:
+  static constexpr const char* kType = "jpeg";
+  explicit Jpeg(const Options& options) : PerturbationWithOptions(options) {}
+  std::string_view name() const override { return kType; }
+  void Apply(RenderedView* view, PerturbationRecord* record, Rng& rng) const override;
+};
+
+}  // namespace evalrun
