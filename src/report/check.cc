@@ -119,13 +119,7 @@ CheckResult CheckAgainstBaseline(const json& current, const json& baseline,
                       baseline_path, RowName(run_rows[j]), j));
 
   CheckResult result;
-  if (const auto statistics = current.find("statistics");
-      statistics != current.end() && statistics->is_object()) {
-    const auto confidence = statistics->find("confidence");
-    if (confidence != statistics->end() && confidence->is_number() &&
-        confidence->get<double>() >= 0.5 && confidence->get<double>() <= 0.999)
-      result.confidence = confidence->get<double>();
-  }
+  result.confidence = SummaryConfidence(current);
   for (size_t i = 0; i < base_rows.size(); ++i) {
     const json& base = base_rows[i];
     const json& run = run_rows[partner[i]];

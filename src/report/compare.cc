@@ -52,10 +52,7 @@ std::string CompareTable(const nlohmann::json& before, const nlohmann::json& aft
   const SummaryRows before_rows(before), after_rows(after);
   // Rates with counts get the change's interval, paired when both runs hold outcomes of the
   // same test cases (the second run's confidence, else 95 %).
-  double confidence = 0.95;
-  if (const auto statistics = after.find("statistics");
-      statistics != after.end() && statistics->is_object())
-    confidence = std::clamp(NumberOr(*statistics, "confidence", 0.95), 0.5, 0.999);
+  const double confidence = SummaryConfidence(after);
   auto change_stats = [&](const std::string& descriptor, const SummaryColumn& column) {
     const nlohmann::json* a = before_rows.Find(descriptor, column.condition);
     const nlohmann::json* b = after_rows.Find(descriptor, column.condition);

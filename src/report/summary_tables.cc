@@ -208,9 +208,7 @@ class PairwiseIndex {
   explicit PairwiseIndex(const json& summary) {
     const auto statistics = summary.find("statistics");
     if (statistics != summary.end() && statistics->is_object()) {
-      const auto confidence = statistics->find("confidence");
-      if (confidence != statistics->end() && confidence->is_number())
-        alpha_ = 1 - confidence->get<double>();
+      alpha_ = 1 - SummaryConfidence(summary);
     }
     const auto pairwise = summary.find("pairwise");
     if (pairwise == summary.end()) return;
@@ -726,6 +724,13 @@ MetricInfo ParseMetric(const std::string& metric) {
   return WithIntervalPath(ParseMetricPath(metric));
 }
 
+double SummaryConfidence(const json& summary) {
+  const auto statistics = summary.find("statistics");
+  if (statistics == summary.end()) return 0.95;
+  const double confidence = NumberOr(*statistics, "confidence", 0.95);
+  return confidence >= 0.5 && confidence <= 0.999 ? confidence : 0.95;
+}
+
 double NumberOr(const json& object, const char* key, double fallback) {
   if (!object.is_object()) return fallback;
   const auto found = object.find(key);
@@ -930,7 +935,7 @@ std::string Legend(const json& summary, const TableOptions& options) {
   const auto statistics = summary.find("statistics");
   if (options.intervals != IntervalStyle::kNone && statistics != summary.end() &&
       statistics->is_object()) {
-    const double confidence = NumberOr(*statistics, "confidence", 0.95);
+    const double confidence = SummaryConfidence(summary);
     const double bootstrap = NumberOr(*statistics, "bootstrap", 0);
     text += fmt::format(
         " Each value has its {:g} % interval, shown {} (Wilson score intervals for rates{}).",

@@ -77,6 +77,9 @@ std::pair<double, double> MetricInterval(const nlohmann::json& row, const Metric
 // optional numbers of a summary another program may have written.
 double NumberOr(const nlohmann::json& object, const char* key, double fallback);
 
+// The summary's statistics.confidence, or 0.95 when it has none or one outside [0.5, 0.999].
+double SummaryConfidence(const nlohmann::json& summary);
+
 // Throws InputError "SOURCE: rows[3].descriptor: expected a string, found 42" unless `summary`
 // is an object with a "rows" array of objects that each have a string "descriptor" and an
 // object "condition"; "sweep" (array of {"key", non-empty "values"}) and "descriptors" (array of
