@@ -9,4 +9,4 @@ evalrun_library(perturb
 # results are unchanged).
 target_compile_options(evalrun_perturb PRIVATE -fno-trapping-math)
 # PRIVATE: OpenCV's codec for the jpeg perturbation (jpeg.cc); no header of ours includes it.
-target_link_libraries(evalrun_perturb PRIVATE opencv_core opencv_imgcodecs)
+target_link_libraries(evalrun_perturb PRIVATE opencv_core opencv_imgcodecs opencv_imgproc)

@@ -5,6 +5,7 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "perturb/view_utils.h"
 #include "util/error.h"
@@ -14,16 +15,19 @@ namespace evalrun {
 void Jpeg::Apply(RenderedView* view, PerturbationRecord* record, Rng&) const {
   perturb_internal::CheckViewShape(*view, kType);
   const int w = view->width(), h = view->height();
-  // The channel order does not matter to the codec's round trip as long as it is the same both
-  // ways; RGB in, RGB out.
-  const cv::Mat image(h, w, CV_8UC3, view->rgb.data());
+  // OpenCV's codec takes BGR: its luma/chroma split (and the chroma subsampling that follows)
+  // weights the channels, so RGB must be swapped in and back out.
+  const cv::Mat rgb(h, w, CV_8UC3, view->rgb.data());
+  thread_local cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
   thread_local std::vector<uint8_t> encoded;
-  EVALRUN_CHECK(cv::imencode(".jpg", image, encoded, {cv::IMWRITE_JPEG_QUALITY, options_.quality}),
+  EVALRUN_CHECK(cv::imencode(".jpg", bgr, encoded, {cv::IMWRITE_JPEG_QUALITY, options_.quality}),
                 "jpeg: OpenCV could not encode the colour image");
-  const cv::Mat decoded = cv::imdecode(encoded, cv::IMREAD_COLOR);
-  EVALRUN_CHECK(
-      decoded.rows == h && decoded.cols == w && decoded.type() == CV_8UC3 && decoded.isContinuous(),
-      "jpeg: OpenCV decoded an image of another shape");
+  const cv::Mat decoded_bgr = cv::imdecode(encoded, cv::IMREAD_COLOR);
+  EVALRUN_CHECK(decoded_bgr.rows == h && decoded_bgr.cols == w && decoded_bgr.type() == CV_8UC3,
+                "jpeg: OpenCV decoded an image of another shape");
+  thread_local cv::Mat decoded;
+  cv::cvtColor(decoded_bgr, decoded, cv::COLOR_BGR2RGB);
   double sum_sq = 0;
   const uint8_t* out = decoded.ptr<uint8_t>(0);
   for (size_t i = 0; i < view->rgb.size(); ++i) {
