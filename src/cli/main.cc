@@ -130,6 +130,16 @@ void WriteHtml(const std::string& folder, const std::string& out, int gallery) {
       timer.ElapsedSeconds(), report.gallery_note.empty() ? "" : "; " + report.gallery_note);
 }
 
+// The end of a run or merge: FOLDER/report/index.html. The page is a view of the results, not
+// one of them: when it cannot be made, say so and keep the run's exit code.
+void WriteHtmlOrWarn(const std::string& folder, int gallery) {
+  try {
+    WriteHtml(folder, folder + "/report", gallery);
+  } catch (const std::exception& e) {
+    Log(LogLevel::kWarning, "report: no HTML report: {}", e.what());
+  }
+}
+
 void PrintSummaryTables(const nlohmann::json& summary, const std::string& folder) {
   const auto name = summary.find("experiment");
   std::cout << "# " << (name != summary.end() && name->is_string() ? name->get<std::string>() : "")
@@ -210,15 +220,9 @@ int RunTrials(const RunArguments& args, const Experiment& experiment, const Cata
   WriteFileAtomic(folder + "/manifest.json", manifest.dump(2) + "\n");
   // Everything is written: the journal has done its job.
   std::filesystem::remove(folder + "/" + kJournalFile);
-  // The page is a view of the results, not one of them: when it cannot be made, say so and
-  // keep the run's exit code. A shard's page would show a part: the merge's is the one to read.
-  if (options.output.html && settings.shard_count == 1) {
-    try {
-      WriteHtml(folder, folder + "/report", options.output.gallery);
-    } catch (const std::exception& e) {  // a view of the results: never their exit code
-      Log(LogLevel::kWarning, "report: no HTML report: {}", e.what());
-    }
-  }
+  // A shard's page would show a part: the merge's is the one to read.
+  if (options.output.html && settings.shard_count == 1)
+    WriteHtmlOrWarn(folder, options.output.gallery);
   PrintSummaryTables(summary, folder);
   if (!args.check.empty()) return ReportCheck(summary, baseline, args);
   return kExitOk;
@@ -621,13 +625,7 @@ int Merge(const std::vector<std::string>& folders, const std::string& out, bool 
   manifest["test_cases"] = test_cases;
   manifest["merged_at"] = UtcNowIso8601();
   WriteFileAtomic(out + "/manifest.json", manifest.dump(2) + "\n");
-  if (experiment.options.output.html) {
-    try {
-      WriteHtml(out, out + "/report", experiment.options.output.gallery);
-    } catch (const std::exception& e) {  // a view of the results: never their exit code
-      Log(LogLevel::kWarning, "report: no HTML report: {}", e.what());
-    }
-  }
+  if (experiment.options.output.html) WriteHtmlOrWarn(out, experiment.options.output.gallery);
   if (!quiet) PrintSummaryTables(summary, out);
   return kExitOk;
 }
@@ -678,6 +676,64 @@ int ListObjects(const std::string& dataset) {
         ToString(o.symmetry.kind), o.source);
   }
   return kExitOk;
+}
+
+// `evalrun report`'s options into `args`.
+CLI::App* AddReportCommand(CLI::App* app, ReportArguments* args) {
+  CLI::App* report = app->add_subcommand("report", "print a finished run's paper-style table");
+  report->add_option("runs", args->runs, "results folder (or its summary.json); two with --compare")
+      ->required();
+  report->add_flag("--compare", args->compare,
+                   "put two runs side by side: the second's values and their change");
+  report->add_option("--format", args->format, "md | latex | csv | html");
+  report->add_flag("--by-object", args->by_object,
+                   "one column per object (after the sweep's): regrouped from trials.csv");
+  report->add_flag("--confusion", args->confusion,
+                   "per pipeline and condition, a confusion matrix: true x predicted object "
+                   "(from trials.csv)");
+  report->add_flag("--pairwise", args->pairwise,
+                   "per condition, the matrix of Holm-adjusted McNemar p-values between the "
+                   "pipelines (recognition and pose success)");
+  report->add_flag("--html", args->html,
+                   "write a self-contained HTML report (index.html and its gallery images) of the "
+                   "run: tables, plots, confusions, failure gallery, every trial");
+  report->add_option("--out", args->out, "with --html: its folder (default RUN/report)");
+  report->add_option("--gallery", args->gallery,
+                     "with --html: trials per pipeline in the failure gallery (default 8)");
+  report->add_option("--intervals", args->intervals,
+                     "how cells show their confidence intervals: pm (83.3 ±9.3, the default), "
+                     "bounds (83.3 [74.0, 90.0]) or none");
+  report->add_option("--layout", args->layout,
+                     "auto (the default: a table per descriptor with two or more sweep axes, "
+                     "the first axis (or the object) as rows), columns (every condition a "
+                     "column) or grid");
+  report->add_option(
+      "--metric", args->metric,
+      "recognition_rate, pose_success_rate, rot_err_deg[.mean|.median|.rmse], "
+      "trans_err_mm[...], yaw_err_deg[...], yaw_within_30_rate, yaw_mirror_rate, loc_rate, "
+      "localisation.winnr|winsz|int, add_mm[...], time_ms.feature|match|pose|render, "
+      "or all");
+  return report;
+}
+
+// `evalrun plan`'s options into `args`.
+CLI::App* AddPlanCommand(CLI::App* app, PlanArguments* args) {
+  CLI::App* plan = app->add_subcommand(
+      "plan", "print a config's size, estimated time and the differences it can detect");
+  plan->add_option("config", args->config, "experiment config (JSON or YAML)")->required();
+  plan->add_option("--set", args->overrides, "override a config value: key.path=value");
+  plan->add_option("--detect", args->detect,
+                   "a difference of recognition rates to detect (0.05 = 5 points): the test "
+                   "cases per condition it needs");
+  plan->add_option(
+      "--rate", args->rate,
+      "the rate the difference is below (default: the earlier run's median, else 0.8)");
+  plan->add_option("--power", args->power, "chance of detecting it (default 0.8)");
+  plan->add_option("--from", args->from,
+                   "an earlier run (folder or summary.json) for times and rates (default: the "
+                   "config's results folder, when it has a summary)");
+  plan->add_option("--threads", args->threads, "workers of the time estimate (0: one per core)");
+  return plan;
 }
 
 int Main(int argc, char** argv) {
@@ -740,59 +796,9 @@ int Main(int argc, char** argv) {
   render->add_option("--set", render_args.overrides, "override a config value: key.path=value");
 
   ReportArguments report_args;
-  CLI::App* report = app.add_subcommand("report", "print a finished run's paper-style table");
-  report
-      ->add_option("runs", report_args.runs,
-                   "results folder (or its summary.json); two with --compare")
-      ->required();
-  report->add_flag("--compare", report_args.compare,
-                   "put two runs side by side: the second's values and their change");
-  report->add_option("--format", report_args.format, "md | latex | csv");
-  report->add_flag("--by-object", report_args.by_object,
-                   "one column per object (after the sweep's): regrouped from trials.csv");
-  report->add_flag("--confusion", report_args.confusion,
-                   "per pipeline and condition, a confusion matrix: true x predicted object "
-                   "(from trials.csv)");
-  report->add_flag("--pairwise", report_args.pairwise,
-                   "per condition, the matrix of Holm-adjusted McNemar p-values between the "
-                   "pipelines (recognition and pose success)");
-  report->add_flag("--html", report_args.html,
-                   "write a self-contained HTML report (index.html and its gallery images) of the "
-                   "run: tables, plots, confusions, failure gallery, every trial");
-  report->add_option("--out", report_args.out, "with --html: its folder (default RUN/report)");
-  report->add_option("--gallery", report_args.gallery,
-                     "with --html: trials per pipeline in the failure gallery (default 8)");
-  report->add_option("--intervals", report_args.intervals,
-                     "how cells show their confidence intervals: pm (83.3 ±9.3, the default), "
-                     "bounds (83.3 [74.0, 90.0]) or none");
-  report->add_option("--layout", report_args.layout,
-                     "auto (the default: a table per descriptor with two or more sweep axes, "
-                     "the first axis (or the object) as rows), columns (every condition a "
-                     "column) or grid");
-  report->add_option(
-      "--metric", report_args.metric,
-      "recognition_rate, pose_success_rate, rot_err_deg[.mean|.median|.rmse], "
-      "trans_err_mm[...], yaw_err_deg[...], yaw_within_30_rate, yaw_mirror_rate, loc_rate, "
-      "localisation.winnr|winsz|int, add_mm[...], time_ms.feature|match|pose|render, "
-      "or all");
-
+  CLI::App* report = AddReportCommand(&app, &report_args);
   PlanArguments plan_args;
-  CLI::App* plan = app.add_subcommand(
-      "plan", "print a config's size, estimated time and the differences it can detect");
-  plan->add_option("config", plan_args.config, "experiment config (JSON or YAML)")->required();
-  plan->add_option("--set", plan_args.overrides, "override a config value: key.path=value");
-  plan->add_option("--detect", plan_args.detect,
-                   "a difference of recognition rates to detect (0.05 = 5 points): the test "
-                   "cases per condition it needs");
-  plan->add_option(
-      "--rate", plan_args.rate,
-      "the rate the difference is below (default: the earlier run's median, else 0.8)");
-  plan->add_option("--power", plan_args.power, "chance of detecting it (default 0.8)");
-  plan->add_option("--from", plan_args.from,
-                   "an earlier run (folder or summary.json) for times and rates (default: the "
-                   "config's results folder, when it has a summary)");
-  plan->add_option("--threads", plan_args.threads,
-                   "workers of the time estimate (0: one per core)");
+  CLI::App* plan = AddPlanCommand(&app, &plan_args);
 
   std::vector<std::string> merge_folders;
   std::string merge_out;

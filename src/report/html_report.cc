@@ -85,6 +85,24 @@ std::string Text(const json& value) {
   return value.is_string() ? value.get<std::string>() : value.is_null() ? "" : value.dump();
 }
 
+// A trial's condition as the tables label it ("sigma_mm=2"); the axis keys gathered once.
+class TrialConditionLabel {
+ public:
+  explicit TrialConditionLabel(const std::vector<SweepAxis>& sweep) : sweep_(sweep) {
+    for (const SweepAxis& axis : sweep) keys_.push_back(axis.key);
+  }
+  std::string operator()(const TrialRow& row) const {
+    json condition = json::object();
+    for (size_t a = 0; a < sweep_.size() && a < row.condition.size(); ++a)
+      condition[sweep_[a].key] = row.condition[a];
+    return ConditionLabel(condition, keys_);
+  }
+
+ private:
+  const std::vector<SweepAxis>& sweep_;
+  std::vector<std::string> keys_;
+};
+
 // The run's context, from its manifest (what it has of these keys).
 std::string ContextSection(const json& manifest) {
   std::string html = "<table class=\"kv\"><tbody>\n";
@@ -156,18 +174,14 @@ std::string ConfusionHtml(const json& matrix, const std::vector<std::string>& ax
 // Per object and condition, how often this pipeline recognised it.
 std::string PerObjectHtml(const std::string& descriptor, const std::vector<TrialRow>& rows,
                           const std::vector<SweepAxis>& sweep) {
+  const TrialConditionLabel condition_label(sweep);
   std::vector<std::string> objects, conditions;
   std::map<std::pair<std::string, std::string>, std::pair<size_t, size_t>> counts;
   std::map<std::string, std::pair<size_t, size_t>> overall;
   for (const TrialRow& row : rows) {
     if (row.descriptor != descriptor || row.detection || row.status == TrialStatus::kUnscored)
       continue;
-    json condition = json::object();
-    for (size_t a = 0; a < sweep.size() && a < row.condition.size(); ++a)
-      condition[sweep[a].key] = row.condition[a];
-    std::vector<std::string> keys;
-    for (const SweepAxis& axis : sweep) keys.push_back(axis.key);
-    const std::string label = ConditionLabel(condition, keys);
+    const std::string label = condition_label(row);
     if (std::find(objects.begin(), objects.end(), row.object) == objects.end())
       objects.push_back(row.object);
     if (std::find(conditions.begin(), conditions.end(), label) == conditions.end())
@@ -216,14 +230,13 @@ std::string PipelinesSection(const json& confusion, const std::vector<std::strin
   return html + "</section>\n";
 }
 
-std::string Number(double value, int decimals) {
+std::string Fixed(double value, int decimals) {
   return std::isnan(value) ? "–" : fmt::format("{:.{}f}", value, decimals);
 }
 
 std::string GallerySection(const Gallery& gallery, const std::vector<std::string>& descriptors,
                            const std::vector<SweepAxis>& sweep, const std::string& results_folder) {
-  std::vector<std::string> keys;
-  for (const SweepAxis& axis : sweep) keys.push_back(axis.key);
+  const TrialConditionLabel condition_label(sweep);
   std::string html =
       "<section id=\"gallery\"><h2>Failure gallery</h2>\n<p class=\"legend\">Per pipeline its "
       "worst "
@@ -237,9 +250,6 @@ std::string GallerySection(const Gallery& gallery, const std::vector<std::string
     if (gallery.rows[d].empty()) html += "<p class=\"muted\">no trials</p>\n";
     for (const GalleryTrial& entry : gallery.rows[d]) {
       const TrialRow& row = *entry.row;
-      json condition = json::object();
-      for (size_t a = 0; a < sweep.size() && a < row.condition.size(); ++a)
-        condition[sweep[a].key] = row.condition[a];
       html += "<div class=\"card\">";
       if (!entry.overlay.empty()) {
         html += "<img class=\"big\" src=\"images/" + Escape(entry.overlay) + "\" alt=\"estimate\">";
@@ -250,10 +260,10 @@ std::string GallerySection(const Gallery& gallery, const std::vector<std::string
           "<div><b>trial {}</b> · {} · true {} · predicted {} · <span class=\"{}\">{}</span></div>"
           "<div>{} · rotation {} deg · translation {} mm · inliers {}</div>"
           "<div><code>evalrun show {} {}</code></div>",
-          row.trial, Escape(ConditionLabel(condition, keys)), Escape(row.object),
+          row.trial, Escape(condition_label(row)), Escape(row.object),
           Escape(row.predicted_object.empty() ? "nothing" : row.predicted_object),
           row.correct ? "" : "bad", Escape(entry.why), Escape(std::string(StatusName(row.status))),
-          Number(row.rot_err_deg, 1), Number(row.trans_err_mm, 1), Number(row.inlier_fraction, 2),
+          Fixed(row.rot_err_deg, 1), Fixed(row.trans_err_mm, 1), Fixed(row.inlier_fraction, 2),
           Escape(results_folder), row.trial);
       html += "</div>\n";
     }
@@ -265,8 +275,7 @@ std::string GallerySection(const Gallery& gallery, const std::vector<std::string
 // Every trial as one JSON blob (columns, then rows of values), which the page's script pages
 // and filters: 50,000 rows stay fast because only a page is ever in the DOM.
 std::string TrialsSection(const std::vector<TrialRow>& rows, const std::vector<SweepAxis>& sweep) {
-  std::vector<std::string> keys;
-  for (const SweepAxis& axis : sweep) keys.push_back(axis.key);
+  const TrialConditionLabel condition_label(sweep);
   const auto number = [](double value) { return std::isnan(value) ? json(nullptr) : json(value); };
   json data = {
       {"columns",
@@ -275,10 +284,7 @@ std::string TrialsSection(const std::vector<TrialRow>& rows, const std::vector<S
       {"rows", json::array()}};
   for (const TrialRow& row : rows) {
     if (row.detection) continue;
-    json condition = json::object();
-    for (size_t a = 0; a < sweep.size() && a < row.condition.size(); ++a)
-      condition[sweep[a].key] = row.condition[a];
-    data["rows"].push_back({row.trial, row.descriptor, ConditionLabel(condition, keys), row.object,
+    data["rows"].push_back({row.trial, row.descriptor, condition_label(row), row.object,
                             row.predicted_object, std::string(StatusName(row.status)),
                             row.correct ? 1 : 0, row.pose_ok ? 1 : 0, number(row.rot_err_deg),
                             number(row.trans_err_mm), number(row.inlier_fraction),

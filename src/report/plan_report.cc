@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "report/summary_tables.h"
 #include "report/table.h"
 #include "stats/sample_size.h"
 #include "util/error.h"
@@ -15,16 +16,6 @@ namespace evalrun {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// A number under `path` in a summary row, NaN when absent or null.
-double Number(const nlohmann::json& row, std::initializer_list<const char*> path) {
-  const nlohmann::json* node = &row;
-  for (const char* key : path) {
-    if (!node->is_object() || !node->contains(key)) return kNaN;
-    node = &(*node)[key];
-  }
-  return node->is_number() ? node->get<double>() : kNaN;
-}
 
 double MeanOf(const std::vector<double>& values) {
   double sum = 0;
@@ -51,15 +42,15 @@ Measured Measure(const nlohmann::json& summary) {
   std::vector<double> rates;
   for (const nlohmann::json& row : summary.at("rows")) {
     const std::string name = row.value("descriptor", "");
-    per_row[name].push_back(Number(row, {"time_ms", "feature", "mean"}) +
-                            Number(row, {"time_ms", "match", "mean"}) +
-                            Number(row, {"time_ms", "pose", "mean"}));
-    case_ms.push_back(Number(row, {"time_ms", "render", "mean"}) +
-                      Number(row, {"time_ms", "preprocess", "mean"}));
-    if (const double seconds = Number(row, {"train", "seconds"}); std::isfinite(seconds))
+    per_row[name].push_back(NumberAt(row, {"time_ms", "feature", "mean"}) +
+                            NumberAt(row, {"time_ms", "match", "mean"}) +
+                            NumberAt(row, {"time_ms", "pose", "mean"}));
+    case_ms.push_back(NumberAt(row, {"time_ms", "render", "mean"}) +
+                      NumberAt(row, {"time_ms", "preprocess", "mean"}));
+    if (const double seconds = NumberAt(row, {"train", "seconds"}); std::isfinite(seconds))
       train.emplace(name, seconds);  // shared by the conditions: the first
     // Only what a rate can be: a summary another program wrote may hold anything.
-    if (const double rate = Number(row, {"recognition_rate"}); rate >= 0 && rate <= 1)
+    if (const double rate = NumberAt(row, {"recognition_rate"}); rate >= 0 && rate <= 1)
       rates.push_back(rate);
   }
   if (!rates.empty()) {
@@ -75,8 +66,9 @@ Measured Measure(const nlohmann::json& summary) {
       if (entry.is_object() && entry.contains("metric") && entry["metric"] == "recognition_rate" &&
           entry.contains("pairs"))
         for (const nlohmann::json& pair : entry["pairs"]) {
-          const double n = Number(pair, {"n"});
-          const double share = (Number(pair, {"first_only"}) + Number(pair, {"second_only"})) / n;
+          const double n = NumberAt(pair, {"n"});
+          const double share =
+              (NumberAt(pair, {"first_only"}) + NumberAt(pair, {"second_only"})) / n;
           if (n > 0 && share > 0 && share <= 1) shares.push_back(share);
         }
   if (!shares.empty()) {

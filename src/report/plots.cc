@@ -84,6 +84,23 @@ struct Series {
   std::vector<std::pair<double, double>> bars;    // per point: its interval, NaN without
 };
 
+// Each point's confidence interval as a capped vertical bar; `px`, `py` map data to pixels.
+template <class ToPixelX, class ToPixelY>
+std::string ErrorBarsSvg(const Series& s, const ToPixelX& px, const ToPixelY& py,
+                         const char* colour) {
+  std::string out;
+  for (size_t p = 0; p < s.bars.size(); ++p) {
+    const auto [low, high] = s.bars[p];
+    if (!std::isfinite(low) || !std::isfinite(high)) continue;
+    const double x = px(s.points[p].first);
+    out += fmt::format(
+        "<path d=\"M{0:.1f},{1:.1f}V{2:.1f}M{3:.1f},{1:.1f}H{4:.1f}M{3:.1f},{2:.1f}H{4:.1f}\" "
+        "stroke=\"{5}\" stroke-opacity=\"0.55\" stroke-width=\"1.2\" fill=\"none\"/>\n",
+        x, py(low), py(high), x - 3, x + 3, colour);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string PlotSvg(const json& summary, const std::string& metric, const std::string& axis_key) {
@@ -213,16 +230,7 @@ std::string PlotSvg(const json& summary, const std::string& metric, const std::s
     const int shape = static_cast<int>(s.combination % kShapes);
     const std::string dash_attr =
         *dash ? fmt::format(" stroke-dasharray=\"{}\"", dash) : std::string();
-    // Error bars first, under the lines: each point's confidence interval, capped.
-    for (size_t p = 0; p < s.bars.size(); ++p) {
-      const auto [low, high] = s.bars[p];
-      if (!std::isfinite(low) || !std::isfinite(high)) continue;
-      const double x = px(s.points[p].first);
-      out += fmt::format(
-          "<path d=\"M{0:.1f},{1:.1f}V{2:.1f}M{3:.1f},{1:.1f}H{4:.1f}M{3:.1f},{2:.1f}H{4:.1f}\" "
-          "stroke=\"{5}\" stroke-opacity=\"0.55\" stroke-width=\"1.2\" fill=\"none\"/>\n",
-          x, py(low), py(high), x - 3, x + 3, colour);
-    }
+    out += ErrorBarsSvg(s, px, py, colour);  // first, under the lines
     if (!s.points.empty()) {
       std::string points;
       for (const auto& [x, y] : s.points)

@@ -254,13 +254,12 @@ class RowIntervals {
   std::string row_name_;
 };
 
-// A group's outcomes in trial order.
-std::vector<TrialOutcome> Outcomes(const std::vector<const TrialRow*>& group) {
+// A group's outcomes in trial order, from its rows' scores (scores[i] of group[i]).
+std::vector<TrialOutcome> Outcomes(const std::vector<const TrialRow*>& group,
+                                   const std::vector<TrialScore>& scores) {
   std::vector<TrialOutcome> outcomes;
-  for (const TrialRow* row : group) {
-    const TrialScore score = row->Score();
-    outcomes.push_back({row->trial, score.correct, score.pose_ok});
-  }
+  for (size_t i = 0; i < group.size(); ++i)
+    outcomes.push_back({group[i]->trial, scores[i].correct, scores[i].pose_ok});
   std::sort(outcomes.begin(), outcomes.end(),
             [](const TrialOutcome& a, const TrialOutcome& b) { return a.trial < b.trial; });
   for (size_t i = 1; i < outcomes.size(); ++i)
@@ -449,7 +448,6 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
   for (size_t g = 0; g < groups.size(); ++g) {
     if (groups[g].empty()) continue;
     const size_t c = g / descriptor_count, d = g % descriptor_count;
-    outcomes[g] = Outcomes(groups[g]);
     const RowIntervals intervals(
         plan, plan.descriptors[d] + " " + ConditionJson(plan.sweep, conditions[c]).dump());
     std::vector<TrialScore> scores;
@@ -501,6 +499,7 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
       match.push_back(row->t_match_ms);
       pose.push_back(row->t_pose_ms);
     }
+    outcomes[g] = Outcomes(groups[g], scores);
     const RowSummary s = AggregateTrials(scores, plan.top_k);
     nlohmann::json top_k = nlohmann::json::array();
     for (double rate : s.top_k_rates) top_k.push_back(Json(rate));

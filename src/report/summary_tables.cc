@@ -123,14 +123,6 @@ std::string Bold(const std::string& text, TableFormat format) {
   return text;
 }
 
-// The metric with where its interval is and whether pairwise tests cover it.
-MetricInfo WithIntervalPath(MetricInfo info) {
-  info.interval_path = info.path;
-  info.interval_path.back() += "_ci";
-  info.paired = info.name == "recognition_rate" || info.name == "pose_success_rate";
-  return info;
-}
-
 // Which cells of a column are marked: bold, and the one best row that is significantly better
 // than every other (the dagger) with its footnote.
 struct ColumnMarks {
@@ -205,11 +197,7 @@ std::vector<std::string> NumberColumn(const std::vector<double>& values, int dec
 // summary.json's "pairwise", indexed by (condition, metric) and then by the pair of rows.
 class PairwiseIndex {
  public:
-  explicit PairwiseIndex(const json& summary) {
-    const auto statistics = summary.find("statistics");
-    if (statistics != summary.end() && statistics->is_object()) {
-      alpha_ = 1 - SummaryConfidence(summary);
-    }
+  explicit PairwiseIndex(const json& summary) : alpha_(1 - SummaryConfidence(summary)) {
     const auto pairwise = summary.find("pairwise");
     if (pairwise == summary.end()) return;
     if (!pairwise->is_array()) Fail("summary", "pairwise", "an array", Found(*pairwise));
@@ -251,7 +239,7 @@ class PairwiseIndex {
  private:
   std::map<std::pair<json, std::string>, std::map<std::pair<std::string, std::string>, double>>
       tests_;
-  double alpha_ = 0.05;
+  double alpha_;
 };
 
 // The best row bold, and with it every row not significantly worse (ties shown as ties; a row
@@ -399,10 +387,9 @@ std::vector<std::pair<std::string, Table>> GridTables(
 }
 
 MetricTableText MetricTable(const json& summary, const MetricInfo& metric, TableFormat format,
-                            const TableOptions& options) {
+                            const TableOptions& options, const PairwiseIndex& pairwise) {
   const std::vector<SummaryColumn> columns = SummaryColumns(summary);
   const std::vector<std::string> descriptors = SummaryDescriptors(summary);
-  const PairwiseIndex pairwise(summary);
   MetricTableText out;
   const SummaryRows rows(summary);
   const double scale = metric.is_rate ? 100.0 : 1.0;
@@ -501,17 +488,6 @@ double Median(std::vector<double> values) {
   return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
-double Number(const json& row, std::initializer_list<const char*> path) {
-  const json* node = &row;
-  for (const char* key : path) {
-    if (!node->is_object()) return kNaN;
-    const auto it = node->find(key);
-    if (it == node->end()) return kNaN;
-    node = &*it;
-  }
-  return node->is_number() ? node->get<double>() : kNaN;
-}
-
 Table TimingTable(const json& summary, TableFormat format) {
   const std::vector<SummaryColumn> columns = SummaryColumns(summary);
   const std::vector<std::string> descriptors = SummaryDescriptors(summary);
@@ -529,13 +505,13 @@ Table TimingTable(const json& summary, TableFormat format) {
       const json* row = rows.Find(descriptors[d], column.condition);
       if (!row) continue;
       auto count = [](double n) { return std::isnan(n) ? 0.0 : n; };
-      trials += count(Number(*row, {"n_trials"}));
-      failed += count(Number(*row, {"n_failed"}));
-      if (std::isnan(values[2][d])) values[2][d] = Number(*row, {"train", "views"});
-      if (std::isnan(values[3][d])) values[3][d] = Number(*row, {"train", "seconds"});
-      feature.push_back(Number(*row, {"time_ms", "feature", "median"}));
-      match.push_back(Number(*row, {"time_ms", "match", "median"}));
-      pose.push_back(Number(*row, {"time_ms", "pose", "median"}));
+      trials += count(NumberAt(*row, {"n_trials"}));
+      failed += count(NumberAt(*row, {"n_failed"}));
+      if (std::isnan(values[2][d])) values[2][d] = NumberAt(*row, {"train", "views"});
+      if (std::isnan(values[3][d])) values[3][d] = NumberAt(*row, {"train", "seconds"});
+      feature.push_back(NumberAt(*row, {"time_ms", "feature", "median"}));
+      match.push_back(NumberAt(*row, {"time_ms", "match", "median"}));
+      pose.push_back(NumberAt(*row, {"time_ms", "pose", "median"}));
     }
     values[0][d] = trials;
     values[1][d] = failed;
@@ -619,7 +595,7 @@ std::string LongFormCsv(const json& summary) {
           cells.push_back(RawNumber(MetricValue(*row, info)));
           continue;
         }
-        const std::pair<double, double> interval = MetricInterval(*row, WithIntervalPath(info));
+        const std::pair<double, double> interval = MetricInterval(*row, info);
         cells.push_back(RawNumber(stat.bound ? interval.second : interval.first));
       }
       table.AddRow(std::move(cells));
@@ -721,7 +697,9 @@ MetricInfo ParseMetricPath(const std::string& metric) {
 }  // namespace
 
 MetricInfo ParseMetric(const std::string& metric) {
-  return WithIntervalPath(ParseMetricPath(metric));
+  MetricInfo info = ParseMetricPath(metric);
+  info.paired = info.name == "recognition_rate" || info.name == "pose_success_rate";
+  return info;
 }
 
 double SummaryConfidence(const json& summary) {
@@ -731,10 +709,20 @@ double SummaryConfidence(const json& summary) {
   return confidence >= 0.5 && confidence <= 0.999 ? confidence : 0.95;
 }
 
+double NumberAt(const json& node, std::initializer_list<const char*> path) {
+  const json* at = &node;
+  for (const char* key : path) {
+    if (!at->is_object()) return kNaN;
+    const auto it = at->find(key);
+    if (it == at->end()) return kNaN;
+    at = &*it;
+  }
+  return at->is_number() ? at->get<double>() : kNaN;
+}
+
 double NumberOr(const json& object, const char* key, double fallback) {
-  if (!object.is_object()) return fallback;
-  const auto found = object.find(key);
-  return found != object.end() && found->is_number() ? found->get<double>() : fallback;
+  const double value = NumberAt(object, {key});
+  return std::isnan(value) ? fallback : value;
 }
 
 TableLayout ParseTableLayout(std::string_view text) {
@@ -752,8 +740,10 @@ IntervalStyle ParseIntervalStyle(std::string_view text) {
 }
 
 std::pair<double, double> MetricInterval(const json& row, const MetricInfo& metric) {
+  std::vector<std::string> interval_path = metric.path;
+  interval_path.back() += "_ci";
   const json* node = &row;
-  for (const std::string& key : metric.interval_path) {
+  for (const std::string& key : interval_path) {
     if (!node->is_object()) return {kNaN, kNaN};
     const auto it = node->find(key);
     if (it == node->end()) return {kNaN, kNaN};
@@ -763,7 +753,7 @@ std::pair<double, double> MetricInterval(const json& row, const MetricInfo& metr
   if (!node->is_array() || node->size() != 2 || !(*node)[0].is_number() ||
       !(*node)[1].is_number()) {
     std::string path;
-    for (const std::string& key : metric.interval_path) path += (path.empty() ? "" : ".") + key;
+    for (const std::string& key : interval_path) path += (path.empty() ? "" : ".") + key;
     const auto descriptor = row.find("descriptor");
     Fail("summary",
          fmt::format("row {} {}: {}", descriptor == row.end() ? "?" : Found(*descriptor),
@@ -923,8 +913,8 @@ const json* SummaryRows::Find(const std::string& descriptor, const json& conditi
 namespace {
 
 // What the tables' marks and intervals mean, for the text above them.
-std::string Legend(const json& summary, const TableOptions& options) {
-  const PairwiseIndex pairwise(summary);
+std::string Legend(const json& summary, const TableOptions& options,
+                   const PairwiseIndex& pairwise) {
   const std::vector<std::string> keys = SweepKeys(summary);
   const int row_axis = GridRowAxis(keys, options, TableFormat::kMarkdown);
   std::string text = row_axis < 0
@@ -963,9 +953,10 @@ std::string SummaryTable(const json& summary, TableFormat format, const std::str
                          const TableOptions& options) {
   CheckSummaryShape(summary, "summary");
   const MetricInfo info = ParseMetric(metric);
-  const MetricTableText text = MetricTable(summary, info, format, options);
+  const PairwiseIndex pairwise(summary);
+  const MetricTableText text = MetricTable(summary, info, format, options, pairwise);
   std::string out = RenderTables(text, format, MetricComment(summary, info));
-  const std::string notes = Notes(text.notes, PairwiseIndex(summary).alpha(), format);
+  const std::string notes = Notes(text.notes, pairwise.alpha(), format);
   if (notes.empty()) return out;
   if (format == TableFormat::kHtml) return out + "<p class=\"note\">" + notes + "</p>\n";
   return out + (format == TableFormat::kLatex ? "% " : "\n") + notes;
@@ -975,7 +966,8 @@ std::string SummaryReport(const json& summary, TableFormat format, const TableOp
   CheckSummaryShape(summary, "summary");
   if (format == TableFormat::kCsv) return LongFormCsv(summary);
   const std::string experiment = Experiment(summary);
-  const double alpha = PairwiseIndex(summary).alpha();
+  const PairwiseIndex pairwise(summary);  // read once for every table
+  const double alpha = pairwise.alpha();
   const std::vector<std::string> metrics = {"recognition_rate", "pose_success_rate", "rot_err_deg",
                                             "trans_err_mm", "time_ms.feature"};
   std::string out;
@@ -984,10 +976,10 @@ std::string SummaryReport(const json& summary, TableFormat format, const TableOp
     return title;
   };
   if (format == TableFormat::kHtml) {
-    out += "<p class=\"legend\">" + XmlEscape(Legend(summary, options)) + "</p>\n";
+    out += "<p class=\"legend\">" + XmlEscape(Legend(summary, options, pairwise)) + "</p>\n";
     for (const std::string& metric : metrics) {
       const MetricInfo info = ParseMetric(metric);
-      const MetricTableText text = MetricTable(summary, info, format, options);
+      const MetricTableText text = MetricTable(summary, info, format, options, pairwise);
       out +=
           "<h3>" + XmlEscape(capitalised(info.title)) + "</h3>\n" + RenderTables(text, format, "");
       if (const std::string notes = Notes(text.notes, alpha, format); !notes.empty())
@@ -1000,11 +992,11 @@ std::string SummaryReport(const json& summary, TableFormat format, const TableOp
     return out;
   }
   if (format == TableFormat::kMarkdown) {
-    out += "# " + experiment + ": evalrun summary\n\n" + Legend(summary, options) + "\n";
+    out += "# " + experiment + ": evalrun summary\n\n" + Legend(summary, options, pairwise) + "\n";
     for (const std::string& metric : metrics) {
       const MetricInfo info = ParseMetric(metric);
       const std::string title = capitalised(info.title);
-      const MetricTableText text = MetricTable(summary, info, format, options);
+      const MetricTableText text = MetricTable(summary, info, format, options, pairwise);
       out += "\n## " + title + "\n\n" + RenderTables(text, format, "");
       if (const std::string notes = Notes(text.notes, alpha, format); !notes.empty())
         out += "\n" + notes;
@@ -1021,7 +1013,7 @@ std::string SummaryReport(const json& summary, TableFormat format, const TableOp
   for (char& c : label_key)
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-') c = '-';
   out += "% evalrun summary of experiment " + experiment + "; needs \\usepackage{booktabs}\n";
-  out += "% " + Legend(summary, options) + "\n";
+  out += "% " + Legend(summary, options, pairwise) + "\n";
   auto float_table = [&](const std::string& body, const std::string& caption,
                          const std::string& key) {
     std::string tex = "\n\\begin{table}[ht]\n\\centering\n\\caption{" + caption + "}\n";
@@ -1030,7 +1022,7 @@ std::string SummaryReport(const json& summary, TableFormat format, const TableOp
   };
   for (const std::string& metric : metrics) {
     const MetricInfo info = ParseMetric(metric);
-    const MetricTableText text = MetricTable(summary, info, format, options);
+    const MetricTableText text = MetricTable(summary, info, format, options, pairwise);
     const std::string caption =
         fmt::format("{}: {}; {} is better, best in bold.", label, LatexEscape(info.title),
                     info.higher_is_better ? "higher" : "lower");

@@ -4,6 +4,7 @@
 // the best value of each column in bold. Also the small helpers plots.h and check.h share: which
 // conditions a summary has, what a condition is called, where a metric lives in a row.
 
+#include <initializer_list>
 #include <map>
 #include <string>
 #include <string_view>
@@ -51,9 +52,6 @@ struct MetricInfo {
   bool is_rate = false;           // stored as a fraction in [0, 1], shown in percent
   bool higher_is_better = false;  // rates: higher; errors and times: lower
   int decimals = 1;               // shown with this many decimals (in percent for rates)
-  // Where its interval is: the path with "_ci" after the last key ({"rot_err_deg",
-  // "median_ci"}); rmse and p95 have none.
-  std::vector<std::string> interval_path;
   // Rates that summary.json's "pairwise" tests (recognition_rate, pose_success_rate): their
   // tables mark the best row by significance, not by value alone.
   bool paired = false;
@@ -69,12 +67,15 @@ MetricInfo ParseMetric(const std::string& metric);
 // A value of another type is an InputError.
 double MetricValue(const nlohmann::json& row, const MetricInfo& metric);
 
-// The metric's interval in a summary row: NaN bounds when it is null or absent; anything but
-// [number, number] is an InputError.
+// The metric's interval in a summary row, at its path with "_ci" after the last key
+// ({"rot_err_deg", "median_ci"}; rmse and p95 have none): NaN bounds when it is null or
+// absent; anything but [number, number] is an InputError.
 std::pair<double, double> MetricInterval(const nlohmann::json& row, const MetricInfo& metric);
 
-// `object[key]` when `object` is an object holding a number there, else `fallback`: for the
-// optional numbers of a summary another program may have written.
+// The number at `path` inside `node` (a summary row: {"time_ms", "feature", "median"}), NaN
+// when a step is missing or not an object or the value is not a number; NumberOr gives
+// `fallback` instead. For the optional numbers of a summary another program may have written.
+double NumberAt(const nlohmann::json& node, std::initializer_list<const char*> path);
 double NumberOr(const nlohmann::json& object, const char* key, double fallback);
 
 // The summary's statistics.confidence, or 0.95 when it has none or one outside [0.5, 0.999].
