@@ -21,6 +21,7 @@
 #include "dataset/manifest.h"
 #include "descriptors/descriptor.h"
 #include "geometry/angles.h"
+#include "perturb/corruption.h"
 #include "perturb/perturbation.h"
 #include "preprocess/view_io.h"
 #include "render/renderer.h"
@@ -31,10 +32,12 @@
 #include "report/html_report.h"
 #include "report/manifest.h"
 #include "report/plan_report.h"
+#include "report/robustness.h"
 #include "report/run_report.h"
 #include "report/scene_pictures.h"
 #include "report/show_trial.h"
 #include "report/summary_tables.h"
+#include "report/thumbnails.h"
 #include "runner/catalog_run.h"
 #include "runner/experiment.h"
 #include "runner/pipeline.h"
@@ -120,10 +123,12 @@ int ReportCheck(const nlohmann::json& summary, const nlohmann::json& baseline,
 }
 
 // Writes FOLDER/report/index.html (or `out`) and says where, how big and how long it took.
-void WriteHtml(const std::string& folder, const std::string& out, int gallery) {
+void WriteHtml(const std::string& folder, const std::string& out, int gallery,
+               const std::string& reference = "") {
   Timer timer;
   HtmlReportOptions options;
   options.gallery.per_row = gallery;
+  options.reference = reference;
   const HtmlReportResult report = WriteHtmlReport(folder, out, options);
   Log(LogLevel::kInfo, "report: {} ({:.1f} MB page, {} gallery images, {:.1f} MB; {:.1f} s){}",
       report.index, report.html_bytes / 1048576.0, report.images, report.image_bytes / 1048576.0,
@@ -141,6 +146,11 @@ void WriteHtmlOrWarn(const std::string& folder, int gallery) {
 }
 
 void PrintSummaryTables(const nlohmann::json& summary, const std::string& folder) {
+  // A suite's grid is 19 x 5 conditions a pipeline: its leaderboard is what to read first.
+  if (IsCorruptionSuite(summary) && FileExists(folder + "/robustness.md")) {
+    std::cout << ReadFile(folder + "/robustness.md") << "\nresults: " << folder << "\n";
+    return;
+  }
   const auto name = summary.find("experiment");
   std::cout << "# " << (name != summary.end() && name->is_string() ? name->get<std::string>() : "")
             << "\n\nrecognition rate (top-1)\n\n"
@@ -316,7 +326,56 @@ struct RenderArguments {
   std::string object;
   double azimuth_deg = 0, elevation_deg = 30, distance = 0.8, roll_deg = 0;
   std::string out;
+  bool corruption_grid = false;
 };
+
+// OUT/corruptions.png: the view under every corruption of the suite at severities 1 to 5 beside
+// the clean view, colour above depth, each rendered and perturbed as a trial would be.
+void WriteCorruptionGrid(const ObjectModel& object, const ExperimentOptions& options,
+                         const RenderSetup& clean_setup, const std::string& out) {
+  auto renderer = CreateOsmesaRenderer(options.camera, options.render);
+  const auto render = [&](const PerturbationChain& chain) {
+    RenderSetup setup = clean_setup;
+    PerturbationRecord record;
+    Rng before = MakeRng(options.seed, {"render-perturb-before", object.id});
+    chain.BeforeRender(&setup, &record, before);
+    RenderedView view;
+    renderer->Render(object, setup.cam_from_model, setup.lighting, &view);
+    view.object_id = object.id;
+    Rng after = MakeRng(options.seed, {"render-perturb-after", object.id});
+    chain.Apply(&view, &record, after);
+    return view;
+  };
+  const RenderedView clean = render(PerturbationChain());
+  std::vector<std::vector<RenderedView>> views;
+  ContactSheet sheet;
+  sheet.width = clean.width();
+  sheet.height = clean.height();
+  sheet.crop =
+      CropAround(clean.x_begin, clean.x_end, clean.y_begin, clean.y_end, sheet.width, sheet.height);
+  float near = 1e9f, far = 0;
+  for (size_t i = 0; i < clean.depth.size(); ++i)
+    if (clean.mask[i] && clean.depth[i] > 0)
+      near = std::min(near, clean.depth[i]), far = std::max(far, clean.depth[i]);
+  sheet.near_m = near < far ? near - 0.05f : 0.5f;
+  sheet.far_m = near < far ? far + 0.05f : 1.5f;
+  sheet.column_labels = {"clean", "severity 1", "2", "3", "4", "5"};
+  for (const CorruptionSpec& spec : CorruptionSuite()) {
+    sheet.row_labels.push_back(spec.name);
+    std::vector<RenderedView>& row = views.emplace_back();
+    row.push_back(clean);
+    for (int severity = 1; severity <= 5; ++severity)
+      row.push_back(render(CreatePerturbationChain(CorruptionPerturbationJson(spec, severity))));
+  }
+  for (const auto& row : views) {
+    auto& cells = sheet.cells.emplace_back();
+    for (const RenderedView& view : row) cells.push_back({&view.rgb, &view.depth});
+  }
+  const std::string path = out + "/corruptions.png";
+  const size_t bytes = WriteContactSheet(path, sheet);
+  std::cout << fmt::format("{}: {} corruptions x 5 severities, {:.1f} MB\n", path,
+                           CorruptionSuite().size(), bytes / 1048576.0);
+}
 
 int Render(const RenderArguments& args) {
   ExperimentOptions options;
@@ -368,6 +427,7 @@ int Render(const RenderArguments& args) {
   Rng after = MakeRng(options.seed, {"render-perturb-after", object.id});
   chain->Apply(&view, &record, after);
   WriteViewFiles(view, setup.lighting, args.out);
+  if (args.corruption_grid) WriteCorruptionGrid(object, options, setup, args.out);
   std::cout << fmt::format("{}: {} pixels covered, written to {}\n", object.id,
                            view.CountMaskPixels(), args.out);
   return kExitOk;
@@ -394,7 +454,9 @@ struct ReportArguments {
   bool compare = false;
   std::string format = "md", metric = "recognition_rate", intervals = "pm", layout = "auto";
   bool by_object = false, confusion = false, pairwise = false, html = false;
-  std::string out;  // --html: the page's folder (default RUN/report)
+  bool robustness = false;
+  std::string reference;  // --robustness and --html: the corruption scores' reference row
+  std::string out;        // --html: the page's folder (default RUN/report)
   int gallery = 8;
 };
 
@@ -415,10 +477,26 @@ int Report(const ReportArguments& args) {
                        (FileExists(runs.front()) ? "a file" : "nothing"));
     if (args.gallery < 0 || args.gallery > 1000)
       throw InputError(fmt::format("--gallery: expected 0 to 1000, found {}", args.gallery));
-    WriteHtml(runs.front(), args.out.empty() ? runs.front() + "/report" : args.out, args.gallery);
+    WriteHtml(runs.front(), args.out.empty() ? runs.front() + "/report" : args.out, args.gallery,
+              args.reference);
     return kExitOk;
   }
   if (!args.out.empty()) throw InputError("report --out: expected --html");
+  if (args.robustness) {
+    if (compare || by_object || args.pairwise || args.confusion || runs.size() != 1)
+      throw InputError(
+          "report --robustness: expected one results folder (or summary.json), without "
+          "--compare, --by-object, --confusion or --pairwise");
+    const std::string path = SummaryPath(runs.front());
+    const nlohmann::json summary = LoadSummary(path);
+    std::cout << RobustnessTables(
+        MakeRobustness(summary, args.reference.empty() ? DefaultReference(summary) : args.reference,
+                       path),
+        ParseTableFormat(args.format));
+    return kExitOk;
+  }
+  if (!args.reference.empty())
+    throw InputError("report --reference: expected --robustness or --html");
   if (args.confusion) {
     if (compare || by_object || args.pairwise || runs.size() != 1)
       throw InputError(
@@ -694,6 +772,12 @@ CLI::App* AddReportCommand(CLI::App* app, ReportArguments* args) {
   report->add_flag("--pairwise", args->pairwise,
                    "per condition, the matrix of Holm-adjusted McNemar p-values between the "
                    "pipelines (recognition and pose success)");
+  report->add_flag("--robustness", args->robustness,
+                   "a corruption-suite run's leaderboard: corruption errors (CE, mCE, RmCE) per "
+                   "pipeline and corruption, relative to --reference (docs/corruptions.md)");
+  report->add_option("--reference", args->reference,
+                     "with --robustness or --html: the row the corruption errors are relative "
+                     "to (default esf, else the first row)");
   report->add_flag("--html", args->html,
                    "write a self-contained HTML report (index.html and its gallery images) of the "
                    "run: tables, plots, confusions, failure gallery, every trial");
@@ -794,6 +878,9 @@ int Main(int argc, char** argv) {
   render->add_option("--config", render_args.config,
                      "take camera, lighting and render settings from a config");
   render->add_option("--set", render_args.overrides, "override a config value: key.path=value");
+  render->add_flag("--corruption-grid", render_args.corruption_grid,
+                   "also write OUT/corruptions.png: the view under every corruption of the suite "
+                   "at severities 1-5 (docs/corruptions.md)");
 
   ReportArguments report_args;
   CLI::App* report = AddReportCommand(&app, &report_args);
@@ -817,10 +904,12 @@ int Main(int argc, char** argv) {
   show->add_option("--out", show_out, "output folder (default FOLDER/show/TRIAL)");
 
   std::string list_what, list_dataset;
-  CLI::App* list = app.add_subcommand("list", "list config options or a dataset's objects");
-  list->add_option("what", list_what, "options | objects")
+  CLI::App* list = app.add_subcommand(
+      "list", "list config options, a dataset's objects or the corruption suite");
+  list->add_option("what", list_what,
+                   "options | objects | corruptions (the corruption suite's table, Markdown)")
       ->required()
-      ->check(CLI::IsMember({"options", "objects"}));
+      ->check(CLI::IsMember({"options", "objects", "corruptions"}));
   list->add_option("--dataset", list_dataset, "dataset manifest (for objects)");
 
   try {
@@ -841,6 +930,10 @@ int Main(int argc, char** argv) {
   if (show->parsed()) return Show(show_folder, show_trial, show_out);
   if (list_what == "options") {
     PrintOptionDocs();
+    return kExitOk;
+  }
+  if (list_what == "corruptions") {
+    std::fputs(CorruptionSuiteMarkdown().c_str(), stdout);
     return kExitOk;
   }
   return ListObjects(list_dataset);

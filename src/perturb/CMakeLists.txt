@@ -1,5 +1,5 @@
 evalrun_library(perturb
-  SOURCES background.cc blur.cc clutter.cc colour_adjust.cc flying_pixels.cc holes.cc depth_noise.cc distance.cc fast_random.cc illumination.cc
+  SOURCES background.cc blur.cc clutter.cc colour_adjust.cc corruption.cc flying_pixels.cc holes.cc depth_noise.cc distance.cc fast_random.cc illumination.cc
           jpeg.cc kinect_noise.cc lighting.cc motion_blur.cc occlusion.cc outliers.cc perturbation.cc registry.cc resolution.cc
           rgb_noise.cc view_utils.cc
   DEPS evalrun_render evalrun_config evalrun_geometry evalrun_util Eigen3::Eigen

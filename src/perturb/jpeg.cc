@@ -1,5 +1,6 @@
 #include "perturb/jpeg.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -17,23 +18,43 @@ void Jpeg::Apply(RenderedView* view, PerturbationRecord* record, Rng&) const {
   const int w = view->width(), h = view->height();
   // OpenCV's codec takes BGR: its luma/chroma split (and the chroma subsampling that follows)
   // weights the channels, so RGB must be swapped in and back out.
-  const cv::Mat rgb(h, w, CV_8UC3, view->rgb.data());
+  // JPEG codes 16 x 16 blocks (8 x 8 luma, 2 x 2-subsampled chroma) independently and
+  // decodes black blocks to black: a crop aligned to that grid with a black 16 px border codes
+  // and decodes exactly as the whole image does, and a rendered view's background is black.
+  // About 10x less work for an object of 150 x 150 px.
+  const perturb_internal::PixelRect box = perturb_internal::NonBlackRect(*view);
+  if (box.empty()) {
+    record->Set("psnr_db", 99.0);
+    return;
+  }
+  constexpr int kBlock = 16;
+  const int x0 = std::max(0, (box.x_begin - kBlock) / kBlock * kBlock);
+  const int y0 = std::max(0, (box.y_begin - kBlock) / kBlock * kBlock);
+  const int x1 = std::min(w, (box.x_end + 2 * kBlock - 1) / kBlock * kBlock);
+  const int y1 = std::min(h, (box.y_end + 2 * kBlock - 1) / kBlock * kBlock);
+  const cv::Mat rgb = cv::Mat(h, w, CV_8UC3, view->rgb.data())(cv::Rect(x0, y0, x1 - x0, y1 - y0));
   thread_local cv::Mat bgr;
+  // OpenCV's codec takes BGR: its luma/chroma split (and the chroma subsampling that follows)
+  // weights the channels, so RGB must be swapped in and back out.
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
   thread_local std::vector<uint8_t> encoded;
   EVALRUN_CHECK(cv::imencode(".jpg", bgr, encoded, {cv::IMWRITE_JPEG_QUALITY, options_.quality}),
                 "jpeg: OpenCV could not encode the colour image");
   const cv::Mat decoded_bgr = cv::imdecode(encoded, cv::IMREAD_COLOR);
-  EVALRUN_CHECK(decoded_bgr.rows == h && decoded_bgr.cols == w && decoded_bgr.type() == CV_8UC3,
-                "jpeg: OpenCV decoded an image of another shape");
+  EVALRUN_CHECK(
+      decoded_bgr.rows == rgb.rows && decoded_bgr.cols == rgb.cols && decoded_bgr.type() == CV_8UC3,
+      "jpeg: OpenCV decoded an image of another shape");
   thread_local cv::Mat decoded;
   cv::cvtColor(decoded_bgr, decoded, cv::COLOR_BGR2RGB);
   double sum_sq = 0;
-  const uint8_t* out = decoded.ptr<uint8_t>(0);
-  for (size_t i = 0; i < view->rgb.size(); ++i) {
-    const double d = static_cast<double>(out[i]) - view->rgb[i];
-    sum_sq += d * d;
-    view->rgb[i] = out[i];
+  for (int y = 0; y < rgb.rows; ++y) {
+    const uint8_t* out = decoded.ptr<uint8_t>(y);
+    uint8_t* in = view->rgb.data() + 3 * (static_cast<size_t>(y0 + y) * w + x0);
+    for (size_t i = 0; i < 3 * static_cast<size_t>(rgb.cols); ++i) {
+      const double d = static_cast<double>(out[i]) - in[i];
+      sum_sq += d * d;
+      in[i] = out[i];
+    }
   }
   const double mse = sum_sq / static_cast<double>(view->rgb.size());
   record->Set("psnr_db", mse == 0 ? 99.0 : 10 * std::log10(255.0 * 255.0 / mse));

@@ -10,6 +10,9 @@ namespace evalrun {
 // corruption suite ~ quality 50, a typical webcam stream). Deterministic: no random draw.
 //   rgb: the decoded image;
 //   depth, mask, rectangle: unchanged.
+// Only the 16 px-aligned rectangle around the non-black pixels, with a black border of 16 px, is
+// coded: JPEG codes those blocks exactly as it would within the whole image and black stays
+// black, so the result is the whole image's (a test holds the two equal).
 // Record: "psnr_db" (of the decoded image against the original, over the whole image; 99 when
 // they are equal).
 struct JpegOptions {

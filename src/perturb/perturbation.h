@@ -144,7 +144,8 @@ class PerturbationChain {
 // The known types in their canonical chain order (scene, optics, sensor sampling, depth
 // sensor, colour sensor): none, distance, light_direction, ambient_ratio, colour_temperature,
 // occlusion, clutter, background, blur, motion_blur, resolution, depth_noise, kinect_noise,
-// holes, flying_pixels, outliers, illumination, gain, gamma, hue_shift, rgb_noise, jpeg.
+// holes, flying_pixels, outliers, illumination, gain, gamma, hue_shift, rgb_noise, jpeg,
+// corruption (a suite entry, last: it may stand for any of the others).
 const std::vector<std::string>& PerturbationTypes();
 
 // Creates one perturbation from a JSON object {"type": T, ...T's options} at `key_path` of

@@ -12,6 +12,7 @@
 #include "perturb/blur.h"
 #include "perturb/clutter.h"
 #include "perturb/colour_adjust.h"
+#include "perturb/corruption.h"
 #include "perturb/depth_noise.h"
 #include "perturb/distance.h"
 #include "perturb/flying_pixels.h"
@@ -81,6 +82,7 @@ const std::vector<Entry>& Entries() {
       MakeEntry<HueShift>("HSV hue rotation"),
       MakeEntry<RgbNoise>("Gaussian and salt-and-pepper colour noise"),
       MakeEntry<Jpeg>("JPEG compression of the colour image"),
+      MakeEntry<Corruption>("one corruption of the suite at a severity (docs/corruptions.md)"),
   };
   return *entries;
 }

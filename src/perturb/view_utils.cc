@@ -39,4 +39,24 @@ void CheckViewShape(const RenderedView& view, const char* who) {
                 std::string(who) + ": view rectangle outside the image");
 }
 
+PixelRect NonBlackRect(const RenderedView& view) {
+  const int w = view.width(), h = view.height();
+  PixelRect rect{w, 0, h, 0};
+  const size_t row_values = 3 * static_cast<size_t>(w);
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* row = view.rgb.data() + row_values * static_cast<size_t>(y);
+    uint8_t any = 0;
+    for (size_t i = 0; i < row_values; ++i) any |= row[i];  // vectorised; then find the ends
+    if (any == 0) continue;
+    size_t first = 0, last = row_values - 1;
+    while (row[first] == 0) ++first;
+    while (row[last] == 0) --last;
+    rect.x_begin = std::min(rect.x_begin, static_cast<int>(first / 3));
+    rect.x_end = std::max(rect.x_end, static_cast<int>(last / 3) + 1);
+    rect.y_begin = std::min(rect.y_begin, y);
+    rect.y_end = y + 1;
+  }
+  return rect.empty() ? PixelRect{} : rect;
+}
+
 }  // namespace evalrun::perturb_internal

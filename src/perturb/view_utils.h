@@ -51,6 +51,10 @@ PixelRect CoveredRect(const RenderedView& view, const PixelRect& search);
 // outside the image: a perturbation must not read past a malformed view.
 void CheckViewShape(const RenderedView& view, const char* who);
 
+// The smallest rectangle holding every non-zero colour value (empty for a black image): colour
+// filters that keep black black (blur, JPEG) need not look outside it.
+PixelRect NonBlackRect(const RenderedView& view);
+
 // Min and max by value: std::min/max return references, which keeps GCC from turning loops
 // over them into branch-free vector code.
 inline float MinF(float a, float b) { return a < b ? a : b; }

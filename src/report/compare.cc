@@ -20,14 +20,7 @@ void AppendMissing(const std::vector<T>& extra, Equal equal, std::vector<T>* ite
   }
 }
 
-std::string LatexEscape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '_' || c == '%' || c == '&' || c == '#' || c == '$') out += '\\';
-    out += c;
-  }
-  return out;
-}
+std::string LatexEscape(const std::string& text) { return PlainText(text, TableFormat::kLatex); }
 
 std::string ExperimentName(const nlohmann::json& summary) {
   const auto it = summary.find("experiment");

@@ -13,6 +13,7 @@
 #include "config/document.h"
 #include "report/check.h"
 #include "report/plots.h"
+#include "report/robustness.h"
 #include "report/run_report.h"
 #include "report/table.h"
 #include "runner/scene_source.h"
@@ -60,7 +61,9 @@ document.querySelectorAll('table.sortable').forEach(t=>{
   t.querySelectorAll('thead th').forEach((th,i)=>th.addEventListener('click',()=>sortTable(t,i,th)));});
 (function(){
   const source=document.getElementById('trial-data');if(!source)return;
-  const data=JSON.parse(source.textContent);const cols=data.columns;const all=data.rows;
+  const data=JSON.parse(source.textContent);const cols=data.columns;
+  const coded=new Set(data.coded||[]);const strings=data.strings||[];
+  const all=data.rows.map(r=>r.map((v,i)=>coded.has(i)?strings[v]:v));
   const pageSize=100;let page=0;let shown=all;
   const filters=['descriptor','object','condition','status'].map(name=>{
     const i=cols.indexOf(name);const sel=document.getElementById('filter-'+name);
@@ -147,6 +150,20 @@ std::string PlotsSection(const json& summary) {
   return html + "</div></section>\n";
 }
 
+// A corruption-suite run's leaderboard and severity curves (in place of the plots against the
+// severity, one line per corruption and pipeline).
+std::string RobustnessSection(const json& summary, const std::string& reference,
+                              const std::string& source) {
+  const json robustness =
+      MakeRobustness(summary, reference.empty() ? DefaultReference(summary) : reference, source);
+  std::string html =
+      "<section id=\"robustness\"><h2>Corruption robustness</h2>\n<div class=\"wide\">" +
+      RobustnessTables(robustness, TableFormat::kHtml) + "</div>\n<div class=\"plots\">\n";
+  for (const auto& [file, svg] : RobustnessPlots(robustness))
+    html += "<figure id=\"plot-" + Escape(file) + "\">" + svg + "</figure>\n";
+  return html + "</div></section>\n";
+}
+
 // One confusion matrix as a heat map: each cell shaded by its share of its true object's row.
 std::string ConfusionHtml(const json& matrix, const std::vector<std::string>& axis_order) {
   const auto objects = matrix.at("objects").get<std::vector<std::string>>();
@@ -213,6 +230,28 @@ std::string PerObjectHtml(const std::string& descriptor, const std::vector<Trial
          "</div>\n";
 }
 
+constexpr size_t kMaxConfusions = 24;
+
+// The sum of one pipeline's matrices, labelled "all conditions"; null unless they share their
+// objects.
+json PooledConfusion(const std::vector<const json*>& matrices) {
+  if (matrices.empty()) return nullptr;
+  json pooled = *matrices.front();
+  pooled["condition"] = {{"conditions", "all"}};
+  auto counts = pooled.at("counts").get<std::vector<std::vector<size_t>>>();
+  for (size_t m = 1; m < matrices.size(); ++m) {
+    if (matrices[m]->at("objects") != pooled.at("objects")) return nullptr;
+    const auto more = matrices[m]->at("counts").get<std::vector<std::vector<size_t>>>();
+    if (more.size() != counts.size()) return nullptr;
+    for (size_t t = 0; t < counts.size(); ++t) {
+      if (more[t].size() != counts[t].size()) return nullptr;
+      for (size_t p = 0; p < counts[t].size(); ++p) counts[t][p] += more[t][p];
+    }
+  }
+  pooled["counts"] = counts;
+  return pooled;
+}
+
 std::string PipelinesSection(const json& confusion, const std::vector<std::string>& descriptors,
                              const std::vector<TrialRow>& rows,
                              const std::vector<SweepAxis>& sweep) {
@@ -222,9 +261,21 @@ std::string PipelinesSection(const json& confusion, const std::vector<std::strin
   for (const std::string& descriptor : descriptors) {
     html += "<h3 id=\"pipeline-" + Escape(descriptor) + "\">" + Escape(descriptor) + "</h3>\n";
     html += PerObjectHtml(descriptor, rows, sweep);
-    html += "<details><summary>confusion matrices (true × predicted object)</summary>\n";
+    std::vector<const json*> matrices;
     for (const json& matrix : confusion.at("matrices"))
-      if (matrix.at("descriptor") == descriptor) html += ConfusionHtml(matrix, axis_order);
+      if (matrix.at("descriptor") == descriptor) matrices.push_back(&matrix);
+    html += "<details><summary>confusion matrices (true × predicted object)</summary>\n";
+    // A corruption suite has 95 conditions: past a screenful, the matrix of all of them.
+    if (const json pooled = PooledConfusion(matrices);
+        matrices.size() > kMaxConfusions && !pooled.is_null()) {
+      html += fmt::format(
+          "<p class=\"legend\">All {} conditions together (<code>evalrun report DIR "
+          "--confusion</code> gives each).</p>\n",
+          matrices.size());
+      html += ConfusionHtml(pooled, axis_order);
+    } else {
+      for (const json* matrix : matrices) html += ConfusionHtml(*matrix, axis_order);
+    }
     html += "</details>\n";
   }
   return html + "</section>\n";
@@ -276,20 +327,35 @@ std::string GallerySection(const Gallery& gallery, const std::vector<std::string
 // and filters: 50,000 rows stay fast because only a page is ever in the DOM.
 std::string TrialsSection(const std::vector<TrialRow>& rows, const std::vector<SweepAxis>& sweep) {
   const TrialConditionLabel condition_label(sweep);
-  const auto number = [](double value) { return std::isnan(value) ? json(nullptr) : json(value); };
+  // Three decimals are what a reader compares (trials.csv keeps every digit): a 95,000-trial
+  // page is a third smaller.
+  const auto number = [](double value) {
+    return std::isnan(value) ? json(nullptr) : json(std::round(value * 1000) / 1000);
+  };
+  // Repeated strings (pipeline, condition, objects, status) as indices into one list per
+  // column, which the page's script maps back.
+  std::map<std::string, size_t> index;
+  json strings = json::array();
+  const auto code = [&](const std::string& text) {
+    const auto [it, added] = index.emplace(text, strings.size());
+    if (added) strings.push_back(text);
+    return it->second;
+  };
   json data = {
       {"columns",
        {"trial", "descriptor", "condition", "object", "predicted", "status", "correct", "pose_ok",
         "rot_err_deg", "trans_err_mm", "inlier_fraction", "t_feature_ms", "message"}},
+      {"coded", {1, 2, 3, 4, 5}},
       {"rows", json::array()}};
   for (const TrialRow& row : rows) {
     if (row.detection) continue;
-    data["rows"].push_back({row.trial, row.descriptor, condition_label(row), row.object,
-                            row.predicted_object, std::string(StatusName(row.status)),
-                            row.correct ? 1 : 0, row.pose_ok ? 1 : 0, number(row.rot_err_deg),
-                            number(row.trans_err_mm), number(row.inlier_fraction),
-                            number(row.t_feature_ms), row.message});
+    data["rows"].push_back({row.trial, code(row.descriptor), code(condition_label(row)),
+                            code(row.object), code(row.predicted_object),
+                            code(std::string(StatusName(row.status))), row.correct ? 1 : 0,
+                            row.pose_ok ? 1 : 0, number(row.rot_err_deg), number(row.trans_err_mm),
+                            number(row.inlier_fraction), number(row.t_feature_ms), row.message});
   }
+  data["strings"] = std::move(strings);
   // Invalid UTF-8 in a cell (an edited trials.csv) becomes U+FFFD rather than an error.
   const std::string dumped = data.dump(-1, ' ', false, json::error_handler_t::replace);
   // Inside <script> any "<" could start "</script" or "<!--": "\u003c" is the same JSON.
@@ -332,18 +398,22 @@ HtmlReportResult WriteHtmlReport(const std::string& results_folder, const std::s
   const Gallery gallery =
       MakeGallery(results_folder, rows, plan.descriptors, images, options.gallery);
   const std::string experiment = summary.value("experiment", std::string("run"));
+  const bool suite = IsCorruptionSuite(summary);
   std::string html = "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>" +
                      Escape(experiment) + " – evalrun report</title>\n<style>" + kStyle +
                      "</style></head><body>\n";
   html += "<header><h1>" + Escape(experiment) + "</h1><p>evalrun report of " +
-          Escape(results_folder) +
-          "</p><nav><a href=\"#context\">run</a><a href=\"#summary\">summary</a><a "
-          "href=\"#plots\">plots</a><a href=\"#pipelines\">per pipeline</a><a "
-          "href=\"#gallery\">gallery</a><a href=\"#trials\">trials</a></nav></header>\n<main>\n";
+          Escape(results_folder) + "</p><nav><a href=\"#context\">run</a>" +
+          (suite ? "<a href=\"#robustness\">robustness</a><a href=\"#summary\">summary</a>"
+                 : "<a href=\"#summary\">summary</a><a href=\"#plots\">plots</a>") +
+          "<a href=\"#pipelines\">per pipeline</a><a href=\"#gallery\">gallery</a><a "
+          "href=\"#trials\">trials</a></nav></header>\n<main>\n";
   html += ContextSection(manifest);
+  // A suite's leaderboard first: its summary is a 19 x 5 table per pipeline and metric.
+  if (suite) html += RobustnessSection(summary, options.reference, summary_path);
   html += "<section id=\"summary\"><h2>Summary</h2>\n<div class=\"wide\">" +
           SummaryReport(summary, TableFormat::kHtml, options.tables) + "</div></section>\n";
-  html += PlotsSection(summary);
+  if (!suite) html += PlotsSection(summary);
   html += PipelinesSection(MakeConfusion(plan, rows), plan.descriptors, rows, plan.sweep);
   html += GallerySection(gallery, plan.descriptors, plan.sweep, results_folder);
   html += TrialsSection(rows, plan.sweep);

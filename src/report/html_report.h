@@ -4,7 +4,8 @@
 // (report/index.html, inline CSS and script, no network; opens as file://) and its gallery
 // images: the run's context, the summary tables (sortable, intervals, significance marks), the
 // plots, per pipeline the confusion matrices and per-object rates, a failure gallery, and every
-// trial in a filterable, paged table.
+// trial in a filterable, paged table; for a corruption-suite run, its leaderboard and severity
+// curves in place of the plots.
 
 #include <cstddef>
 #include <string>
@@ -17,6 +18,8 @@ namespace evalrun {
 struct HtmlReportOptions {
   GalleryOptions gallery;
   TableOptions tables;
+  // A corruption-suite run's reference pipeline (empty: DefaultReference).
+  std::string reference;
 };
 
 struct HtmlReportResult {

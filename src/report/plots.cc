@@ -18,6 +18,8 @@ namespace {
 
 using nlohmann::json;
 
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
 // Tableau 10: distinguishable, and still apart for most colour-blind readers.
 constexpr const char* kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
                                     "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
@@ -77,16 +79,9 @@ bool IsNumeric(const json& axis) {
          std::all_of(values.begin(), values.end(), [](const json& v) { return v.is_number(); });
 }
 
-struct Series {
-  std::string name;
-  size_t descriptor = 0, combination = 0;
-  std::vector<std::pair<double, double>> points;  // (x, y) in data units, finite only
-  std::vector<std::pair<double, double>> bars;    // per point: its interval, NaN without
-};
-
 // Each point's confidence interval as a capped vertical bar; `px`, `py` map data to pixels.
 template <class ToPixelX, class ToPixelY>
-std::string ErrorBarsSvg(const Series& s, const ToPixelX& px, const ToPixelY& py,
+std::string ErrorBarsSvg(const PlotSeries& s, const ToPixelX& px, const ToPixelY& py,
                          const char* colour) {
   std::string out;
   for (size_t p = 0; p < s.bars.size(); ++p) {
@@ -129,12 +124,13 @@ std::string PlotSvg(const json& summary, const std::string& metric, const std::s
 
   const std::vector<std::string> descriptors = SummaryDescriptors(summary);
   const SummaryRows rows(summary);
-  std::vector<Series> series;
+  LinePlot plot;
+  std::vector<PlotSeries>& series = plot.series;
   for (size_t d = 0; d < descriptors.size(); ++d)
     for (size_t c = 0; c < combinations.size(); ++c) {
-      Series s;
-      s.descriptor = d;
-      s.combination = c;
+      PlotSeries s;
+      s.colour = d;
+      s.style = c;
       s.name = descriptors[d] + (other_keys.empty() ? "" : ", " + combinations[c].label);
       for (double x : xs) {
         json condition = combinations[c].condition;
@@ -151,16 +147,38 @@ std::string PlotSvg(const json& summary, const std::string& metric, const std::s
       series.push_back(std::move(s));
     }
 
+  plot.percent = info.is_rate;
+  plot.x_min = xs.front();
+  plot.x_max = xs.back();
+  const std::vector<std::string> keys = SweepKeys(summary);
+  const size_t axis_index =
+      static_cast<size_t>(std::find(keys.begin(), keys.end(), axis_key) - keys.begin());
+  const std::string axis_name = AxisNames(keys)[axis_index];
+  const auto name = summary.find("experiment");
+  const std::string experiment =
+      name != summary.end() && name->is_string() ? name->get<std::string>() : "";
+  plot.title = (experiment.empty() ? "" : experiment + ": ") + info.title + " vs " + axis_name;
+  plot.x_label = axis_key;
+  plot.y_label = info.title;
+  return LinePlotSvg(plot);
+}
+
+std::string LinePlotSvg(const LinePlot& plot) {
+  const std::vector<PlotSeries>& series = plot.series;
   // Data ranges: rates on a fixed 0–100 % so plots compare across runs; errors from 0.
-  double x_lo = xs.front(), x_hi = xs.back();
+  double x_lo = kInf, x_hi = -kInf;
+  for (const PlotSeries& s : series)
+    for (const auto& p : s.points) x_lo = std::min(x_lo, p.first), x_hi = std::max(x_hi, p.first);
+  if (plot.x_min <= plot.x_max) x_lo = plot.x_min, x_hi = plot.x_max;
+  if (x_lo > x_hi) x_lo = x_hi = 0;
   if (x_hi == x_lo) x_lo -= 1, x_hi += 1;
   const double pad = 0.04 * (x_hi - x_lo);  // markers stay off the frame
   x_lo -= pad;
   x_hi += pad;
   double y_lo = 0, y_hi = 100;
-  if (!info.is_rate) {
+  if (!plot.percent) {
     double y_max = 0;
-    for (const Series& s : series) {
+    for (const PlotSeries& s : series) {
       for (const auto& p : s.points) y_max = std::max(y_max, p.second);
       for (const auto& bar : s.bars)
         if (std::isfinite(bar.second)) y_max = std::max(y_max, bar.second);
@@ -175,22 +193,14 @@ std::string PlotSvg(const json& summary, const std::string& metric, const std::s
   auto px = [&](double x) { return kLeft + (x - x_lo) / (x_hi - x_lo) * (kRight - kLeft); };
   auto py = [&](double y) { return bottom - (y - y_lo) / (y_hi - y_lo) * (bottom - kTop); };
 
-  const std::vector<std::string> keys = SweepKeys(summary);
-  const size_t axis_index =
-      static_cast<size_t>(std::find(keys.begin(), keys.end(), axis_key) - keys.begin());
-  const std::string axis_name = AxisNames(keys)[axis_index];
-  const auto name = summary.find("experiment");
-  const std::string experiment =
-      name != summary.end() && name->is_string() ? name->get<std::string>() : "";
   std::string out = fmt::format(
       "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0:.0f}\" height=\"{1:.0f}\" "
       "viewBox=\"0 0 {0:.0f} {1:.0f}\" font-family=\"sans-serif\" font-size=\"12\">\n"
       "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
       kWidth, height);
-  out += fmt::format(
-      "<text x=\"{:.1f}\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">{}</text>\n",
-      (kLeft + kRight) / 2,
-      XmlEscape((experiment.empty() ? "" : experiment + ": ") + info.title + " vs " + axis_name));
+  out +=
+      fmt::format("<text x=\"{:.1f}\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">{}</text>\n",
+                  (kLeft + kRight) / 2, XmlEscape(plot.title));
 
   // Grid, ticks and tick labels.
   out += "<g stroke=\"#e0e0e0\" stroke-width=\"1\">\n";
@@ -216,18 +226,18 @@ std::string PlotSvg(const json& summary, const std::string& metric, const std::s
         "<text x=\"{3:.1f}\" y=\"{4:.1f}\" text-anchor=\"end\">{5:g}</text>\n",
         kLeft - 5, py(t), kLeft, kLeft - 8, py(t) + 4, t);
   out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n",
-                     (kLeft + kRight) / 2, bottom + 40, XmlEscape(axis_key));
+                     (kLeft + kRight) / 2, bottom + 40, XmlEscape(plot.x_label));
   out += fmt::format(
       "<text x=\"18\" y=\"{0:.1f}\" text-anchor=\"middle\" transform=\"rotate(-90 18 {0:.1f})\">"
       "{1}</text>\n",
-      (kTop + bottom) / 2, XmlEscape(info.title));
+      (kTop + bottom) / 2, XmlEscape(plot.y_label));
 
   // Lines, markers, legend.
   for (size_t i = 0; i < series.size(); ++i) {
-    const Series& s = series[i];
-    const char* colour = kColours[s.descriptor % std::size(kColours)];
-    const char* dash = kDashes[s.combination % std::size(kDashes)];
-    const int shape = static_cast<int>(s.combination % kShapes);
+    const PlotSeries& s = series[i];
+    const char* colour = kColours[s.colour % std::size(kColours)];
+    const char* dash = kDashes[s.style % std::size(kDashes)];
+    const int shape = static_cast<int>(s.style % kShapes);
     const std::string dash_attr =
         *dash ? fmt::format(" stroke-dasharray=\"{}\"", dash) : std::string();
     out += ErrorBarsSvg(s, px, py, colour);  // first, under the lines

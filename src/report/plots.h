@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -17,6 +18,28 @@ namespace evalrun {
 // points left out. Files are written atomically. Returns the paths written, in the order written; a
 // summary without a numeric axis writes nothing and returns an empty list.
 std::vector<std::string> WritePlots(const nlohmann::json& summary, const std::string& folder);
+
+// One line of a LinePlot: its legend name, colour (index into the palette) and style (dash and
+// marker shape), its points (x, y) in data units, finite only, and per point its interval
+// (low, high) as an error bar, NaN without one (or no bars at all).
+struct PlotSeries {
+  std::string name;
+  size_t colour = 0, style = 0;
+  std::vector<std::pair<double, double>> points;
+  std::vector<std::pair<double, double>> bars;
+};
+
+// A line plot: `percent` puts y on a fixed 0-100 scale, else from 0 to a round number above the
+// data.
+struct LinePlot {
+  std::string title, x_label, y_label;
+  bool percent = false;
+  double x_min = 0, x_max = -1;  // the x axis' range; empty (min > max): the data's
+  std::vector<PlotSeries> series;
+};
+
+// The SVG of `plot` in the style of every evalrun plot (framed axes, ticks, legend to the right).
+std::string LinePlotSvg(const LinePlot& plot);
 
 // One plot of a summary: a metric against a numeric sweep axis, and its file name.
 struct PlotSpec {

@@ -12,6 +12,7 @@
 #include "metrics/aggregate.h"
 #include "report/outcomes.h"
 #include "report/plots.h"
+#include "report/robustness.h"
 #include "report/summary_tables.h"
 #include "report/table.h"
 #include "runner/scene_source.h"
@@ -713,11 +714,14 @@ void WriteRunFiles(const std::string& folder, const std::vector<TrialRow>& rows,
   WriteFileAtomic(folder + "/summary.json", summary.dump(2) + "\n");
   WriteFileAtomic(folder + "/summary.md", SummaryReport(summary, TableFormat::kMarkdown));
   WriteFileAtomic(folder + "/summary.tex", SummaryReport(summary, TableFormat::kLatex));
-  if (plots) {
+  // A suite's plots against the severity would hold a line per corruption and pipeline: its
+  // scores' curves replace them.
+  if (plots && !IsCorruptionSuite(summary)) {
     std::error_code ec;
     std::filesystem::create_directories(folder + "/plots", ec);
     WritePlots(summary, folder + "/plots");
   }
+  WriteRobustnessFiles(folder, summary, plots);
 }
 
 }  // namespace evalrun

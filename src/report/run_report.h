@@ -86,7 +86,8 @@ SummaryPlan PlanFromSummary(const nlohmann::json& summary, const std::string& so
 inline constexpr const char* kDetectionsFile = "detections.csv";
 
 // Writes trials.csv (the trials), detections.csv (the detection rows, when there are any),
-// summary.json, summary.md, summary.tex and (when `plots`) plots/*.svg into `folder`, each
+// summary.json, summary.md, summary.tex, (when `plots`) plots/*.svg and for a corruption-suite
+// run its scores (WriteRobustnessFiles) into `folder`, each
 // atomically. The caller writes manifest.json last.
 void WriteRunFiles(const std::string& folder, const std::vector<TrialRow>& rows,
                    const std::vector<SweepAxis>& sweep, const nlohmann::json& summary, bool plots);

@@ -56,71 +56,9 @@ std::vector<json> Grid(const json& sweep) {
   return conditions;
 }
 
-std::string LatexEscape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '\\':
-        out += "\\textbackslash{}";
-        break;
-      case '~':
-        out += "\\textasciitilde{}";
-        break;
-      case '^':
-        out += "\\textasciicircum{}";
-        break;
-      case '&':
-      case '%':
-      case '$':
-      case '#':
-      case '_':
-      case '{':
-      case '}':
-        out += '\\';
-        out += c;
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
-// ToMarkdown does not escape; a '|' in a string sweep value would split the cell.
-std::string MarkdownEscape(const std::string& text) {
-  std::string out;
-  for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
-  return out;
-}
-
-std::string PlainText(const std::string& text, TableFormat format) {
-  switch (format) {
-    case TableFormat::kLatex:
-      return LatexEscape(text);
-    case TableFormat::kMarkdown:
-      return MarkdownEscape(text);
-    case TableFormat::kHtml:
-      return XmlEscape(text);
-    case TableFormat::kCsv:
-      break;
-  }
-  return text;
-}
-
 // CSV keeps the stored number: shortest text that reads back to the same double.
 std::string RawNumber(double value) {
   return std::isnan(value) ? std::string() : fmt::format("{}", value);
-}
-
-std::string Dash(TableFormat format) {
-  return format == TableFormat::kLatex ? "--" : format == TableFormat::kCsv ? "" : "–";
-}
-
-std::string Bold(const std::string& text, TableFormat format) {
-  if (format == TableFormat::kLatex) return "\\textbf{" + text + "}";
-  if (format == TableFormat::kMarkdown) return "**" + text + "**";
-  if (format == TableFormat::kHtml) return "<b>" + text + "</b>";
-  return text;
 }
 
 // Which cells of a column are marked: bold, and the one best row that is significantly better
@@ -279,36 +217,6 @@ ColumnMarks BestBySignificance(const std::vector<double>& shown,
   return marks;
 }
 
-// booktabs: rules instead of vertical lines, as journals ask for.
-std::string ToLatex(const Table& table, const std::string& comment) {
-  std::string spec;
-  for (size_t c = 0; c < table.header.size(); ++c)
-    spec += c < table.right_align.size() && table.right_align[c] ? 'r' : 'l';
-  auto line = [](const std::vector<std::string>& cells) {
-    std::string out;
-    for (size_t c = 0; c < cells.size(); ++c) out += (c ? " & " : "") + cells[c];
-    return out + " \\\\\n";
-  };
-  std::string out = "% " + comment + "\n";
-  out += "\\begin{tabular}{" + spec + "}\n\\toprule\n" + line(table.header) + "\\midrule\n";
-  for (const auto& row : table.rows) out += line(row);
-  return out + "\\bottomrule\n\\end{tabular}\n";
-}
-
-std::string Render(const Table& table, TableFormat format, const std::string& latex_comment) {
-  switch (format) {
-    case TableFormat::kMarkdown:
-      return ToMarkdown(table);
-    case TableFormat::kLatex:
-      return ToLatex(table, latex_comment);
-    case TableFormat::kCsv:
-      return ToCsv(table);
-    case TableFormat::kHtml:
-      return ToHtml(table);
-  }
-  return "";
-}
-
 std::string Experiment(const json& summary) {
   const auto it = summary.find("experiment");
   return it != summary.end() && it->is_string() ? it->get<std::string>() : "unnamed";
@@ -459,8 +367,8 @@ std::string RenderTables(const MetricTableText& text, TableFormat format,
     if (!out.empty() && format != TableFormat::kHtml) out += "\n";
     if (!title.empty()) {
       if (format == TableFormat::kHtml) out += "<h4>" + XmlEscape(title) + "</h4>\n";
-      if (format == TableFormat::kMarkdown) out += "**" + MarkdownEscape(title) + "**\n\n";
-      if (format == TableFormat::kLatex) out += "\\textit{" + LatexEscape(title) + "}\\\\\n";
+      if (format == TableFormat::kMarkdown) out += "**" + PlainText(title, format) + "**\n\n";
+      if (format == TableFormat::kLatex) out += "\\textit{" + PlainText(title, format) + "}\\\\\n";
     }
     out += Render(table, format, title.empty() ? latex_comment : latex_comment + ", row " + title);
   }
@@ -1008,7 +916,7 @@ std::string SummaryReport(const json& summary, TableFormat format, const TableOp
     return out;
   }
   // LaTeX: floats with captions and labels, ready for \input{summary.tex}.
-  const std::string label = LatexEscape(experiment);
+  const std::string label = PlainText(experiment, TableFormat::kLatex);
   std::string label_key = experiment;  // \label takes no special characters
   for (char& c : label_key)
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-') c = '-';
@@ -1023,16 +931,16 @@ std::string SummaryReport(const json& summary, TableFormat format, const TableOp
   for (const std::string& metric : metrics) {
     const MetricInfo info = ParseMetric(metric);
     const MetricTableText text = MetricTable(summary, info, format, options, pairwise);
-    const std::string caption =
-        fmt::format("{}: {}; {} is better, best in bold.", label, LatexEscape(info.title),
-                    info.higher_is_better ? "higher" : "lower");
+    const std::string caption = fmt::format("{}: {}; {} is better, best in bold.", label,
+                                            PlainText(info.title, TableFormat::kLatex),
+                                            info.higher_is_better ? "higher" : "lower");
     std::string body = RenderTables(text, format, MetricComment(summary, info));
     if (const std::string notes = Notes(text.notes, alpha, format); !notes.empty())
       body += "\\par\\footnotesize " + notes;
     out += float_table(body, caption, info.name);
   }
-  out += float_table(ToLatex(TimingTable(summary, format),
-                             "evalrun: experiment " + experiment + ", training and timing"),
+  out += float_table(Render(TimingTable(summary, format), TableFormat::kLatex,
+                            "evalrun: experiment " + experiment + ", training and timing"),
                      label +
                          ": trials summed over conditions; training views and seconds; median over "
                          "conditions of the median feature, match and pose times (ms).",

@@ -13,9 +13,9 @@
 
 #include <nlohmann/json.hpp>
 
-namespace evalrun {
+#include "report/table.h"
 
-enum class TableFormat { kMarkdown, kLatex, kCsv, kHtml };
+namespace evalrun {
 
 // "md" (or "markdown"), "latex" (or "tex"), "csv", "html" (a fragment: tables, headings and
 // notes, as the HTML report holds them); anything else is an InputError listing them.

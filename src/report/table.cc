@@ -30,6 +30,58 @@ std::string CsvCell(const std::string& cell) {
   return quoted + "\"";
 }
 
+std::string LatexEscape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '\\':
+        out += "\\textbackslash{}";
+        break;
+      case '~':
+        out += "\\textasciitilde{}";
+        break;
+      case '^':
+        out += "\\textasciicircum{}";
+        break;
+      case '&':
+      case '%':
+      case '$':
+      case '#':
+      case '_':
+      case '{':
+      case '}':
+        out += '\\';
+        out += c;
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+std::string MarkdownEscape(const std::string& text) {
+  std::string out;
+  for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
+// booktabs: rules instead of vertical lines, as journals ask for.
+std::string ToLatex(const Table& table, const std::string& comment) {
+  std::string spec;
+  for (size_t c = 0; c < table.header.size(); ++c)
+    spec += c < table.right_align.size() && table.right_align[c] ? 'r' : 'l';
+  auto line = [](const std::vector<std::string>& cells) {
+    std::string out;
+    for (size_t c = 0; c < cells.size(); ++c) out += (c ? " & " : "") + cells[c];
+    return out + " \\\\\n";
+  };
+  std::string out = "% " + comment + "\n";
+  out += "\\begin{tabular}{" + spec + "}\n\\toprule\n" + line(table.header) + "\\midrule\n";
+  for (const auto& row : table.rows) out += line(row);
+  return out + "\\bottomrule\n\\end{tabular}\n";
+}
+
 }  // namespace
 
 std::string ToMarkdown(const Table& table) {
@@ -159,6 +211,45 @@ std::string XmlEscape(const std::string& text) {
     }
   }
   return out;
+}
+
+std::string PlainText(const std::string& text, TableFormat format) {
+  switch (format) {
+    case TableFormat::kLatex:
+      return LatexEscape(text);
+    case TableFormat::kMarkdown:
+      return MarkdownEscape(text);
+    case TableFormat::kHtml:
+      return XmlEscape(text);
+    case TableFormat::kCsv:
+      break;
+  }
+  return text;
+}
+
+std::string Dash(TableFormat format) {
+  return format == TableFormat::kLatex ? "--" : format == TableFormat::kCsv ? "" : "–";
+}
+
+std::string Bold(const std::string& text, TableFormat format) {
+  if (format == TableFormat::kLatex) return "\\textbf{" + text + "}";
+  if (format == TableFormat::kMarkdown) return "**" + text + "**";
+  if (format == TableFormat::kHtml) return "<b>" + text + "</b>";
+  return text;
+}
+
+std::string Render(const Table& table, TableFormat format, const std::string& latex_comment) {
+  switch (format) {
+    case TableFormat::kMarkdown:
+      return ToMarkdown(table);
+    case TableFormat::kLatex:
+      return ToLatex(table, latex_comment);
+    case TableFormat::kCsv:
+      return ToCsv(table);
+    case TableFormat::kHtml:
+      return ToHtml(table);
+  }
+  return "";
 }
 
 }  // namespace evalrun

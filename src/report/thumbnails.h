@@ -33,4 +33,23 @@ size_t WriteMaskThumbnail(const std::string& path, int width, int height,
 size_t WriteDepthThumbnail(const std::string& path, int width, int height,
                            const std::vector<float>& depth, const Crop& crop, int max_width);
 
+// A picture of many views of one scene: rows of cells under column headings, each cell a view's
+// colour image above its depth, all cut to one crop and colour-mapped over one depth range so
+// the cells compare (docs/corruptions.png: a corruption a row, its severities the columns).
+struct ContactSheet {
+  struct Cell {
+    const std::vector<uint8_t>* rgb;  // width * height * 3
+    const std::vector<float>* depth;  // width * height, metres
+  };
+  int width = 0, height = 0;  // of every view
+  Crop crop;
+  float near_m = 0.5f, far_m = 1.5f;
+  int cell_width = 120;  // px
+  std::vector<std::string> column_labels, row_labels;
+  std::vector<std::vector<Cell>> cells;  // [row][column]
+};
+
+// Writes the sheet as a PNG, atomically; returns its bytes.
+size_t WriteContactSheet(const std::string& path, const ContactSheet& sheet);
+
 }  // namespace evalrun

@@ -127,6 +127,11 @@ EVALRUN_PERTURB_BENCH(jpeg_50, R"([{"type": "jpeg", "quality": 50}])");
 EVALRUN_PERTURB_BENCH(outliers, R"([{"type": "outliers", "fraction": 0.05}])");
 EVALRUN_PERTURB_BENCH(motion_blur_9px,
                       R"([{"type": "motion_blur", "length_px": 9, "angle_deg": 30}])");
+// The corruption suite's most expensive levels (docs/corruptions.md).
+EVALRUN_PERTURB_BENCH(corruption_motion_blur_5,
+                      R"([{"type": "corruption", "name": "motion_blur", "severity": 5}])");
+EVALRUN_PERTURB_BENCH(corruption_jpeg_5,
+                      R"([{"type": "corruption", "name": "jpeg", "severity": 5}])");
 BENCHMARK(BM_ChainCopy)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_BeforeRender, lighting_and_distance,
                   std::string(R"([{"type": "distance", "scale": 1.5},

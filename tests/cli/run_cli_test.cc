@@ -496,6 +496,46 @@ TEST_F(RunCliTest, ShardsMergeToTheUnshardedRun) {
 
 // ---- 4. --check --------------------------------------------------------------------------
 
+// The corruption suite's scores: written by the run, printed by report --robustness against
+// any row, and the same from merged shards.
+TEST_F(RunCliTest, ACorruptionSuiteRunIsScoredAndItsShardsScoreTheSame) {
+  const std::string config = Config(
+      R"(, "sweep": [{"key": "perturb.corruption.name", "values": ["clean", "holes", "jpeg"]},
+                     {"key": "perturb.corruption.severity", "values": [2, 4]}])",
+      "suite.json");
+  const fs::path full = folder_ / "full", a = folder_ / "a", b = folder_ / "b", m = folder_ / "m";
+  const Result run = RunInto(config, full);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  for (const char* file : {"robustness.md", "robustness.tex", "robustness.csv",
+                           "plots/robustness_recognition_rate_depth_sensor.svg",
+                           "plots/robustness_pose_success_rate_light_and_colour.svg"})
+    EXPECT_TRUE(fs::exists(full / file)) << file;
+  // The plots against the severity, a line per corruption and row, are replaced.
+  EXPECT_FALSE(fs::exists(full / "plots" / "recognition_rate_vs_severity.svg"));
+  EXPECT_NE(Slurp(full / "report" / "index.html").find("id=\"robustness\""), std::string::npos);
+
+  const Result md = Run({"report", full.string(), "--robustness"});
+  ASSERT_EQ(md.exit_code, 0) << md.err;
+  EXPECT_EQ(md.out, Slurp(full / "robustness.md"));
+  EXPECT_NE(md.out.find("CE relative to esf"), std::string::npos) << md.out;
+  const Result other = Run({"report", full.string(), "--robustness", "--reference", "grsd"});
+  ASSERT_EQ(other.exit_code, 0) << other.err;
+  EXPECT_NE(other.out.find("CE relative to grsd"), std::string::npos) << other.out;
+  ExpectOneLineError(Run({"report", full.string(), "--robustness", "--reference", "vfh"}),
+                     "reference: expected one of the run's rows (esf, grsd), found \"vfh\"");
+  ExpectOneLineError(Run({"report", Reference().string(), "--robustness"}),
+                     "expected the corruption suite's axes");
+  ExpectOneLineError(Run({"report", full.string(), "--reference", "esf"}),
+                     "--reference: expected --robustness or --html");
+
+  ASSERT_EQ(RunInto(config, a, {"--shard", "1/2"}).exit_code, 0);
+  ASSERT_EQ(RunInto(config, b, {"--shard", "2/2"}).exit_code, 0);
+  EXPECT_FALSE(fs::exists(a / "robustness.md"));  // a part of the suite cannot be scored
+  const Result merged = Run({"merge", a.string(), b.string(), "--out", m.string(), "--quiet"});
+  ASSERT_EQ(merged.exit_code, 0) << merged.err;
+  EXPECT_EQ(Slurp(full / "robustness.csv"), Slurp(m / "robustness.csv"));
+}
+
 TEST_F(RunCliTest, CheckAgainstBaselines) {
   Reference();  // warm cache
   const std::string config = Config();

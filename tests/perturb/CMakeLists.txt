@@ -8,7 +8,7 @@ target_link_libraries(evalrun_perturb_test_views PUBLIC evalrun_dataset evalrun_
                       evalrun_geometry)
 
 evalrun_test(perturb_test
-  SOURCES clutter_test.cc sensor_artifacts_test.cc depth_noise_test.cc illumination_test.cc occlusion_test.cc
+  SOURCES clutter_test.cc corruption_test.cc sensor_artifacts_test.cc depth_noise_test.cc illumination_test.cc occlusion_test.cc
           perturbation_test.cc
   DEPS evalrun_perturb evalrun_perturb_test_views Threads::Threads)
 evalrun_benchmark(perturb_bench

@@ -104,7 +104,7 @@ TEST(RegistryTest, ErrorsNameTheFileKeyPathAndExpectation) {
   EXPECT_NE(unknown.find("cfg.json: perturb[1].type: expected one of none, distance, "),
             std::string::npos)
       << unknown;
-  EXPECT_NE(unknown.find("jpeg, found \"fog\""), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("corruption, found \"fog\""), std::string::npos) << unknown;
   const std::string range = error(R"([{"type": "none"}, {"type": "depth_noise", "sigma_mm": -1}])");
   EXPECT_EQ(range, "cfg.json: perturb[1].sigma_mm: expected a value in [0, 100], found -1");
   const std::string type = error(R"([{"type": "occlusion", "fraction": "half"}])");

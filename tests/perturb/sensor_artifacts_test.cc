@@ -109,6 +109,37 @@ TEST(JpegTest, LowerQualityLowerPsnrAndOnlyColourChanges) {
   EXPECT_LT(previous, 40);  // quality 5 shows
 }
 
+// Coding only the blocks around the object must give what coding the whole image gives: a
+// lit pixel in the far corner makes the whole image the coded rectangle.
+TEST(JpegTest, CodingTheObjectsBlocksEqualsCodingTheWholeImage) {
+  const RenderedView clean = RenderPrimitive("torus_green", FacingPlane(0.6));
+  RenderedView cropped = clean, whole = clean;
+  whole.rgb[0] = 1;
+  PerturbationRecord record;
+  Rng rng(1);
+  Jpeg({30}).Apply(&cropped, &record, rng);
+  Jpeg({30}).Apply(&whole, &record, rng);
+  const int w = clean.width();
+  size_t compared = 0;
+  for (int y = 32; y < clean.height(); ++y)
+    for (int x = 32; x < w; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const size_t i = 3 * (static_cast<size_t>(y) * w + x) + c;
+        ASSERT_EQ(cropped.rgb[i], whole.rgb[i]) << x << "," << y;
+        ++compared;
+      }
+  EXPECT_GT(compared, 800000u);
+  EXPECT_NE(cropped.rgb, clean.rgb);  // it did code the object
+  // A black image stays black, and is not coded at all.
+  RenderedView black = clean;
+  std::fill(black.rgb.begin(), black.rgb.end(), uint8_t{0});
+  const std::vector<uint8_t> before = black.rgb;
+  PerturbationRecord black_record;
+  Jpeg({30}).Apply(&black, &black_record, rng);
+  EXPECT_EQ(black.rgb, before);
+  EXPECT_EQ(black_record.values["psnr_db"], 99);
+}
+
 TEST(OutliersTest, SpuriousReturnsAroundTheObjectWithinTheRange) {
   const RenderedView clean = RenderPrimitive("plane_white", FacingPlane(0.8));
   RenderedView view = clean;
@@ -150,6 +181,36 @@ TEST(MotionBlurTest, ASmearAlongTheDirectionOnly) {
   ASSERT_EQ(red(clean, clean.x_begin - 3, mid_y), 0);
   EXPECT_GT(red(view, clean.x_begin - 3, mid_y), 40);
   EXPECT_EQ(red(view, mid_x, clean.y_begin - 3), red(clean, mid_x, clean.y_begin - 3));
+  // The per-pixel definition, border clamping included, on a noisy image at an angle.
+  RenderedView noisy = clean;
+  Rng noise(7);
+  for (uint8_t& v : noisy.rgb) v = static_cast<uint8_t>(noise() & 0xff);
+  // The black background of `clean` is skipped: it must not show.
+  for (const RenderedView* input : {static_cast<const RenderedView*>(&noisy), &clean}) {
+    for (const double angle : {0.0, 30.0, 100.0})
+      for (const double length : {4.0, 25.0}) {
+        RenderedView blurred = *input;
+        MotionBlur({length, angle}).Apply(&blurred, &record, rng);
+        const int n = static_cast<int>(std::lround(length));
+        const double a = angle * M_PI / 180;
+        for (int y = 0; y < clean.height(); y += 7)
+          for (int x = 0; x < w; x += 5) {
+            int sum[3] = {0, 0, 0};
+            for (int s = 0; s < n; ++s) {
+              const double t = (s - 0.5 * (n - 1)) * (length - 1) / (n - 1);
+              const int sx =
+                  std::clamp(x + static_cast<int>(std::lround(t * std::cos(a))), 0, w - 1);
+              const int sy = std::clamp(y - static_cast<int>(std::lround(t * std::sin(a))), 0,
+                                        clean.height() - 1);
+              for (int c = 0; c < 3; ++c)
+                sum[c] += input->rgb[3 * (static_cast<size_t>(sy) * w + sx) + c];
+            }
+            for (int c = 0; c < 3; ++c)
+              ASSERT_EQ(blurred.rgb[3 * (static_cast<size_t>(y) * w + x) + c], (sum[c] + n / 2) / n)
+                  << "angle " << angle << " length " << length << " at " << x << "," << y;
+          }
+      }
+  }
   // A length of 1 is the identity.
   RenderedView same = clean;
   MotionBlur({1, 30}).Apply(&same, &record, rng);

@@ -1,5 +1,6 @@
 evalrun_test(
-    report_test SOURCES check_test.cc html_report_test.cc plots_test.cc statistics_report_test.cc
+    report_test SOURCES check_test.cc html_report_test.cc plots_test.cc robustness_test.cc
+    statistics_report_test.cc
     summary_tables_test.cc
     DEPS evalrun_report)
 # OpenCV here only to decode the overlay PNGs the test writes.
