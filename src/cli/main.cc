@@ -427,7 +427,10 @@ int Render(const RenderArguments& args) {
   Rng after = MakeRng(options.seed, {"render-perturb-after", object.id});
   chain->Apply(&view, &record, after);
   WriteViewFiles(view, setup.lighting, args.out);
-  if (args.corruption_grid) WriteCorruptionGrid(object, options, setup, args.out);
+  // From the view before the config's own perturbations: the grid's first column is clean.
+  if (args.corruption_grid)
+    WriteCorruptionGrid(object, options,
+                        RenderSetup{CamFromModelForView(view_point), options.lighting}, args.out);
   std::cout << fmt::format("{}: {} pixels covered, written to {}\n", object.id,
                            view.CountMaskPixels(), args.out);
   return kExitOk;

@@ -13,16 +13,36 @@
 
 namespace evalrun {
 
+namespace {
+
+// `bgr` coded and decoded at `quality`.
+cv::Mat Roundtrip(const cv::Mat& bgr, int quality) {
+  thread_local std::vector<uint8_t> encoded;
+  EVALRUN_CHECK(cv::imencode(".jpg", bgr, encoded, {cv::IMWRITE_JPEG_QUALITY, quality}),
+                "jpeg: OpenCV could not encode the colour image");
+  cv::Mat decoded = cv::imdecode(encoded, cv::IMREAD_COLOR);
+  EVALRUN_CHECK(decoded.rows == bgr.rows && decoded.cols == bgr.cols && decoded.type() == CV_8UC3,
+                "jpeg: OpenCV decoded an image of another shape");
+  return decoded;
+}
+
+}  // namespace
+
+Jpeg::Jpeg(const Options& options) : PerturbationWithOptions(options) {
+  const cv::Mat black = Roundtrip(cv::Mat::zeros(16, 16, CV_8UC3), options_.quality);
+  black_stays_black_ = cv::countNonZero(black.reshape(1)) == 0;
+}
+
 void Jpeg::Apply(RenderedView* view, PerturbationRecord* record, Rng&) const {
   perturb_internal::CheckViewShape(*view, kType);
   const int w = view->width(), h = view->height();
-  // OpenCV's codec takes BGR: its luma/chroma split (and the chroma subsampling that follows)
-  // weights the channels, so RGB must be swapped in and back out.
-  // JPEG codes 16 x 16 blocks (8 x 8 luma, 2 x 2-subsampled chroma) independently and
-  // decodes black blocks to black: a crop aligned to that grid with a black 16 px border codes
-  // and decodes exactly as the whole image does, and a rendered view's background is black.
-  // About 10x less work for an object of 150 x 150 px.
-  const perturb_internal::PixelRect box = perturb_internal::NonBlackRect(*view);
+  // JPEG codes 16 x 16 blocks (8 x 8 luma, 2 x 2-subsampled chroma) independently: where black
+  // decodes to black, a crop aligned to that grid with a black 16 px border codes and decodes
+  // exactly as the whole image does, and a rendered view's background is black. About 10x less
+  // work for an object of 150 x 150 px.
+  const perturb_internal::PixelRect box = black_stays_black_
+                                              ? perturb_internal::NonBlackRect(*view)
+                                              : perturb_internal::PixelRect{0, w, 0, h};
   if (box.empty()) {
     record->Set("psnr_db", 99.0);
     return;
@@ -33,19 +53,12 @@ void Jpeg::Apply(RenderedView* view, PerturbationRecord* record, Rng&) const {
   const int x1 = std::min(w, (box.x_end + 2 * kBlock - 1) / kBlock * kBlock);
   const int y1 = std::min(h, (box.y_end + 2 * kBlock - 1) / kBlock * kBlock);
   const cv::Mat rgb = cv::Mat(h, w, CV_8UC3, view->rgb.data())(cv::Rect(x0, y0, x1 - x0, y1 - y0));
-  thread_local cv::Mat bgr;
   // OpenCV's codec takes BGR: its luma/chroma split (and the chroma subsampling that follows)
   // weights the channels, so RGB must be swapped in and back out.
+  thread_local cv::Mat bgr;
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  thread_local std::vector<uint8_t> encoded;
-  EVALRUN_CHECK(cv::imencode(".jpg", bgr, encoded, {cv::IMWRITE_JPEG_QUALITY, options_.quality}),
-                "jpeg: OpenCV could not encode the colour image");
-  const cv::Mat decoded_bgr = cv::imdecode(encoded, cv::IMREAD_COLOR);
-  EVALRUN_CHECK(
-      decoded_bgr.rows == rgb.rows && decoded_bgr.cols == rgb.cols && decoded_bgr.type() == CV_8UC3,
-      "jpeg: OpenCV decoded an image of another shape");
   thread_local cv::Mat decoded;
-  cv::cvtColor(decoded_bgr, decoded, cv::COLOR_BGR2RGB);
+  cv::cvtColor(Roundtrip(bgr, options_.quality), decoded, cv::COLOR_BGR2RGB);
   double sum_sq = 0;
   for (int y = 0; y < rgb.rows; ++y) {
     const uint8_t* out = decoded.ptr<uint8_t>(y);

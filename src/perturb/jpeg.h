@@ -10,9 +10,10 @@ namespace evalrun {
 // corruption suite ~ quality 50, a typical webcam stream). Deterministic: no random draw.
 //   rgb: the decoded image;
 //   depth, mask, rectangle: unchanged.
-// Only the 16 px-aligned rectangle around the non-black pixels, with a black border of 16 px, is
-// coded: JPEG codes those blocks exactly as it would within the whole image and black stays
-// black, so the result is the whole image's (a test holds the two equal).
+// Where black decodes to black at the quality, only the 16 px-aligned rectangle around the
+// non-black pixels, with a black border of 16 px, is coded: JPEG codes those blocks exactly as
+// it would within the whole image, so the result is the whole image's (a test holds the two
+// equal at every quality).
 // Record: "psnr_db" (of the decoded image against the original, over the whole image; 99 when
 // they are equal).
 struct JpegOptions {
@@ -28,9 +29,14 @@ struct JpegOptions {
 class Jpeg : public PerturbationWithOptions<JpegOptions> {
  public:
   static constexpr const char* kType = "jpeg";
-  explicit Jpeg(const Options& options) : PerturbationWithOptions(options) {}
+  explicit Jpeg(const Options& options);
   std::string_view name() const override { return kType; }
   void Apply(RenderedView* view, PerturbationRecord* record, Rng& rng) const override;
+
+ private:
+  // Whether a black block decodes to black at this quality: the DC step does not divide the
+  // black level at every quality (at 70 black comes back as 1), and then every block is coded.
+  bool black_stays_black_ = false;
 };
 
 }  // namespace evalrun

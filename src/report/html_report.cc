@@ -154,8 +154,16 @@ std::string PlotsSection(const json& summary) {
 // severity, one line per corruption and pipeline).
 std::string RobustnessSection(const json& summary, const std::string& reference,
                               const std::string& source) {
-  const json robustness =
-      MakeRobustness(summary, reference.empty() ? DefaultReference(summary) : reference, source);
+  json robustness;
+  try {
+    robustness =
+        MakeRobustness(summary, reference.empty() ? DefaultReference(summary) : reference, source);
+  } catch (const InputError& e) {
+    // The rest of the page holds without the scores; say why they are missing.
+    return "<section id=\"robustness\"><h2>Corruption robustness</h2>\n<p class=\"note\">No "
+           "scores: " +
+           Escape(e.what()) + "</p></section>\n" + PlotsSection(summary);
+  }
   std::string html =
       "<section id=\"robustness\"><h2>Corruption robustness</h2>\n<div class=\"wide\">" +
       RobustnessTables(robustness, TableFormat::kHtml) + "</div>\n<div class=\"plots\">\n";
@@ -232,12 +240,11 @@ std::string PerObjectHtml(const std::string& descriptor, const std::vector<Trial
 
 constexpr size_t kMaxConfusions = 24;
 
-// The sum of one pipeline's matrices, labelled "all conditions"; null unless they share their
-// objects.
+// The sum of one pipeline's matrices, labelled "all"; null unless they share their objects.
 json PooledConfusion(const std::vector<const json*>& matrices) {
   if (matrices.empty()) return nullptr;
   json pooled = *matrices.front();
-  pooled["condition"] = {{"conditions", "all"}};
+  pooled["condition"] = json::object();  // labelled "all"
   auto counts = pooled.at("counts").get<std::vector<std::vector<size_t>>>();
   for (size_t m = 1; m < matrices.size(); ++m) {
     if (matrices[m]->at("objects") != pooled.at("objects")) return nullptr;
@@ -332,8 +339,8 @@ std::string TrialsSection(const std::vector<TrialRow>& rows, const std::vector<S
   const auto number = [](double value) {
     return std::isnan(value) ? json(nullptr) : json(std::round(value * 1000) / 1000);
   };
-  // Repeated strings (pipeline, condition, objects, status) as indices into one list per
-  // column, which the page's script maps back.
+  // Repeated strings (pipeline, condition, objects, status) as indices into one shared list,
+  // which the page's script maps back.
   std::map<std::string, size_t> index;
   json strings = json::array();
   const auto code = [&](const std::string& text) {

@@ -66,7 +66,7 @@ Errors ReadErrors(const json& summary, const SummaryRows& rows, const std::strin
     if (!std::isfinite(rate))
       throw InputError(fmt::format(
           "{}: rows: expected a {} for {} at {}, found {}: every condition of the suite needs "
-          "trials (a shard's summary: merge the shards first)",
+          "scored trials",
           source, metric.name, descriptor, ConditionLabel(condition, SweepKeys(summary)),
           row ? "none (no scored trials)" : "no row"));
     return 1 - rate;
@@ -131,7 +131,7 @@ json ScoreMetric(const json& summary, const MetricInfo& metric, const std::strin
     scored["corruptions"] = by_corruption;
     out_rows.push_back(std::move(scored));
   }
-  // Leaderboard order: mCE, undefined last, then the label.
+  // Leaderboard order: mCE, undefined last; ties keep the summary's order.
   std::stable_sort(out_rows.begin(), out_rows.end(), [](const json& a, const json& b) {
     const double x = a["mce"].is_number() ? a["mce"].get<double>() : HUGE_VAL;
     const double y = b["mce"].is_number() ? b["mce"].get<double>() : HUGE_VAL;
@@ -163,6 +163,12 @@ json MakeRobustness(const json& summary, const std::string& reference, const std
         "{}: sweep: expected only the corruption suite's two axes, found {} axes ({}): score "
         "each value of the others as a run of its own",
         source, summary.at("sweep").size(), fmt::join(SweepKeys(summary), ", ")));
+  // A shard holds some test cases of every condition: its scores would be a part's.
+  if (const auto shard = summary.find("shard");
+      shard != summary.end() && shard->is_string() && *shard != "1/1")
+    throw InputError(fmt::format(
+        "{}: shard: expected a whole run (1/1) to score, found {}: merge the shards first", source,
+        shard->get<std::string>()));
   const std::vector<std::string> descriptors = SummaryDescriptors(summary);
   if (std::find(descriptors.begin(), descriptors.end(), reference) == descriptors.end())
     throw InputError(fmt::format("{}: reference: expected one of the run's rows ({}), found \"{}\"",
@@ -171,9 +177,10 @@ json MakeRobustness(const json& summary, const std::string& reference, const std
   json corruption_list = json::array();
   bool has_clean = false;
   for (const json& name : names->at("values")) {
-    if (!name.is_string())
-      throw InputError(fmt::format("{}: sweep: {}: expected corruption names, found {}", source,
-                                   kCorruptionNameKey, name.dump()));
+    if (!name.is_string() || std::find(corruptions.begin(), corruptions.end(),
+                                       name.get<std::string>()) != corruptions.end())
+      throw InputError(fmt::format("{}: sweep: {}: expected distinct corruption names, found {}",
+                                   source, kCorruptionNameKey, name.dump()));
     corruptions.push_back(name.get<std::string>());
     if (corruptions.back() == kClean) {
       has_clean = true;
@@ -184,12 +191,18 @@ json MakeRobustness(const json& summary, const std::string& reference, const std
   std::vector<json> severities;
   json severity_list = json::array();
   for (const json& severity : levels->at("values")) {
-    if (!severity.is_number_integer())
-      throw InputError(fmt::format("{}: sweep: {}: expected severities 0 to 5, found {}", source,
-                                   kCorruptionSeverityKey, severity.dump()));
+    if (!severity.is_number_integer() || severity < 0 || severity > 5 ||
+        std::find(severities.begin(), severities.end(), severity) != severities.end())
+      throw InputError(
+          fmt::format("{}: sweep: {}: expected distinct severities from 0 to 5, found {}", source,
+                      kCorruptionSeverityKey, severity.dump()));
     severities.push_back(severity);
     if (severity != 0) severity_list.push_back(severity);
   }
+  if (severity_list.empty() || corruption_list.empty())
+    throw InputError(fmt::format(
+        "{}: sweep: expected a corruption ({}) at a severity of 1 or more ({}), found none", source,
+        kCorruptionNameKey, kCorruptionSeverityKey));
   const bool clean_level =
       std::find(severities.begin(), severities.end(), json(0)) != severities.end();
   if (!has_clean && !clean_level)
@@ -201,7 +214,9 @@ json MakeRobustness(const json& summary, const std::string& reference, const std
   for (const char* metric : kMetrics)
     metrics.push_back(
         ScoreMetric(summary, ParseMetric(metric), reference, corruptions, severities, source));
-  return {{"experiment", summary.value("experiment", "")},
+  const auto experiment = summary.find("experiment");
+  return {{"experiment",
+           experiment != summary.end() && experiment->is_string() ? *experiment : json("")},
           {"reference", reference},
           {"descriptors", descriptors},
           {"corruptions", corruption_list},
@@ -225,16 +240,17 @@ std::vector<std::string> Groups(const json& robustness) {
   return groups;
 }
 
-// The best (lowest) value of a column is bold; ties all bold.
-void BoldLowest(Table* table, size_t column, const std::vector<double>& values,
-                TableFormat format) {
+// Which of `values` are the lowest as shown (to 0.1 %); none with fewer than two values.
+std::vector<bool> Lowest(const std::vector<double>& values) {
+  std::vector<bool> marks(values.size(), false);
+  if (values.size() < 2) return marks;
+  const auto shown = [](double v) { return std::round(v * 1000) / 1000; };
   double best = HUGE_VAL;
   for (double v : values)
-    if (std::isfinite(v)) best = std::min(best, std::round(v * 1000) / 1000);
-  if (values.size() < 2) return;
-  for (size_t r = 0; r < values.size(); ++r)
-    if (std::isfinite(values[r]) && std::round(values[r] * 1000) / 1000 == best)
-      table->rows[r][column] = Bold(table->rows[r][column], format);
+    if (std::isfinite(v)) best = std::min(best, shown(v));
+  for (size_t i = 0; i < values.size(); ++i)
+    marks[i] = std::isfinite(values[i]) && shown(values[i]) == best;
+  return marks;
 }
 
 // "recognition rate (%)" -> "recognition rate": every number here is in percent.
@@ -269,87 +285,98 @@ std::string LongCsv(const json& robustness) {
 
 }  // namespace
 
+namespace {
+
+// One rate's leaderboard: rank, pipeline, clean and mean error, mCE, RmCE, mCE per group.
+Table Leaderboard(const json& metric, const std::vector<std::string>& groups, TableFormat format) {
+  const json& rows = metric.at("rows");
+  Table board;
+  board.header = {"rank", "pipeline", "clean err", "mean err", "mCE", "RmCE"};
+  for (const std::string& group : groups) board.header.push_back("mCE " + group);
+  board.right_align.assign(board.header.size(), true);
+  board.right_align[1] = false;
+  std::vector<std::vector<double>> columns(board.header.size());
+  for (size_t r = 0; r < rows.size(); ++r) {
+    const json& row = rows[r];
+    std::vector<std::string> cells = {std::to_string(r + 1),
+                                      PlainText(row.at("descriptor"), format)};
+    std::vector<json> values = {row["clean_error"], row["mean_error"], row["mce"], row["rmce"]};
+    for (const std::string& group : groups) values.push_back(row.at("groups").value(group, json()));
+    for (size_t v = 0; v < values.size(); ++v) {
+      cells.push_back(Percent(values[v], format));
+      columns[2 + v].push_back(Number(values[v]));
+    }
+    board.AddRow(std::move(cells));
+  }
+  for (size_t c = 2; c < columns.size(); ++c) {
+    const std::vector<bool> lowest = Lowest(columns[c]);
+    for (size_t r = 0; r < lowest.size(); ++r)
+      if (lowest[r]) board.rows[r][c] = Bold(board.rows[r][c], format);
+  }
+  return board;
+}
+
+// One rate's CE per corruption: corruptions as rows, so ten pipelines fit a page; the best
+// pipeline of each corruption bold.
+Table PerCorruption(const json& robustness, const json& metric, TableFormat format) {
+  const json& rows = metric.at("rows");
+  Table per;
+  per.header = {"corruption", "group"};
+  for (const json& row : rows) per.header.push_back(PlainText(row.at("descriptor"), format));
+  per.right_align.assign(per.header.size(), true);
+  per.right_align[0] = per.right_align[1] = false;
+  for (const json& c : robustness.at("corruptions")) {
+    const std::string name = c.at("name");
+    std::vector<std::string> cells = {PlainText(name, format), PlainText(c.at("group"), format)};
+    std::vector<double> values;
+    for (const json& row : rows) {
+      const json& ce = row.at("corruptions").at(name).at("ce");
+      cells.push_back(Percent(ce, format));
+      values.push_back(Number(ce));
+    }
+    const std::vector<bool> lowest = Lowest(values);
+    for (size_t r = 0; r < lowest.size(); ++r)
+      if (lowest[r]) cells[2 + r] = Bold(cells[2 + r], format);
+    per.AddRow(std::move(cells));
+  }
+  return per;
+}
+
+std::string Heading(const std::string& text, TableFormat format) {
+  switch (format) {
+    case TableFormat::kMarkdown:
+      return "### " + PlainText(text, format) + "\n\n";
+    case TableFormat::kHtml:
+      return "<h3>" + XmlEscape(text) + "</h3>\n";
+    case TableFormat::kLatex:
+      return "% " + text + "\n";
+    case TableFormat::kCsv:
+      break;
+  }
+  return std::string();
+}
+
+}  // namespace
+
 std::string RobustnessTables(const json& robustness, TableFormat format) {
   if (format == TableFormat::kCsv) return LongCsv(robustness);
   const std::string reference = robustness.at("reference");
   const std::string experiment = robustness.value("experiment", "");
   const std::vector<std::string> groups = Groups(robustness);
   std::string out;
-  const auto heading = [&](const std::string& text) {
-    switch (format) {
-      case TableFormat::kMarkdown:
-        return "### " + PlainText(text, format) + "\n\n";
-      case TableFormat::kHtml:
-        return "<h3>" + XmlEscape(text) + "</h3>\n";
-      case TableFormat::kLatex:
-        return "% " + text + "\n";
-      case TableFormat::kCsv:
-        break;
-    }
-    return std::string();
-  };
   for (const json& metric : robustness.at("metrics")) {
-    const std::string title = metric.at("title");
-    const std::string rate = RateName(metric);
-    const json& rows = metric.at("rows");
-    Table board;
-    board.header = {"rank", "pipeline", "clean err", "mean err", "mCE", "RmCE"};
-    for (const std::string& group : groups) board.header.push_back("mCE " + group);
-    board.right_align.assign(board.header.size(), true);
-    board.right_align[1] = false;
-    std::vector<std::vector<double>> columns(board.header.size());
-    for (size_t r = 0; r < rows.size(); ++r) {
-      const json& row = rows[r];
-      std::vector<std::string> cells = {std::to_string(r + 1),
-                                        PlainText(row.at("descriptor"), format),
-                                        Percent(row["clean_error"], format),
-                                        Percent(row["mean_error"], format),
-                                        Percent(row["mce"], format),
-                                        Percent(row["rmce"], format)};
-      const std::vector<const json*> values = {&row["clean_error"], &row["mean_error"], &row["mce"],
-                                               &row["rmce"]};
-      for (size_t v = 0; v < values.size(); ++v) columns[2 + v].push_back(Number(*values[v]));
-      for (size_t g = 0; g < groups.size(); ++g) {
-        const json& value = row.at("groups").value(groups[g], json());
-        cells.push_back(Percent(value, format));
-        columns[6 + g].push_back(Number(value));
-      }
-      board.AddRow(std::move(cells));
-    }
-    for (size_t c = 2; c < columns.size(); ++c) BoldLowest(&board, c, columns[c], format);
-    out += heading(fmt::format("{}: {} leaderboard (error = 1 - rate; CE relative to {}; all in %)",
-                               experiment, rate, reference));
-    out += Render(board, format,
+    const std::string title = metric.at("title"), rate = RateName(metric);
+    out += Heading(fmt::format("{}: {} leaderboard (error = 1 - rate; CE relative to {}; all in %)",
+                               experiment, rate, reference),
+                   format);
+    out += Render(Leaderboard(metric, groups, format), format,
                   fmt::format("evalrun: experiment {}, corruption errors of the {} in %, lower is "
                               "better, reference {}",
                               experiment, title, reference));
-    // CE per corruption: corruptions as rows, so ten pipelines fit a page.
-    Table per;
-    per.header = {"corruption", "group"};
-    for (const json& row : rows) per.header.push_back(PlainText(row.at("descriptor"), format));
-    per.right_align.assign(per.header.size(), true);
-    per.right_align[0] = per.right_align[1] = false;
-    for (const json& c : robustness.at("corruptions")) {
-      const std::string name = c.at("name");
-      std::vector<std::string> cells = {PlainText(name, format), PlainText(c.at("group"), format)};
-      std::vector<double> values;
-      for (const json& row : rows) {
-        const json& ce = row.at("corruptions").at(name).at("ce");
-        cells.push_back(Percent(ce, format));
-        values.push_back(Number(ce));
-      }
-      per.AddRow(std::move(cells));
-      // Bold along the row: the best pipeline for this corruption.
-      double best = HUGE_VAL;
-      for (double v : values)
-        if (std::isfinite(v)) best = std::min(best, std::round(v * 1000) / 1000);
-      for (size_t r = 0; r < values.size() && values.size() > 1; ++r)
-        if (std::isfinite(values[r]) && std::round(values[r] * 1000) / 1000 == best)
-          per.rows.back()[2 + r] = Bold(per.rows.back()[2 + r], format);
-    }
-    out += "\n" + heading(fmt::format("{}: {} CE per corruption (%, {} = 100)", experiment, rate,
-                                      reference));
-    out += Render(per, format,
+    out += "\n" + Heading(fmt::format("{}: {} CE per corruption (%, {} = 100)", experiment, rate,
+                                      reference),
+                          format);
+    out += Render(PerCorruption(robustness, metric, format), format,
                   fmt::format("evalrun: experiment {}, CE per corruption of the {} in %, "
                               "reference {}",
                               experiment, title, reference));
@@ -379,7 +406,7 @@ std::vector<std::pair<std::string, std::string>> RobustnessPlots(const json& rob
       plot.x_label = "severity (0: clean)";
       plot.y_label = "error (%), mean over the group's corruptions";
       plot.x_min = 0;
-      plot.x_max = severities.empty() ? 5 : severities.back();
+      plot.x_max = severities.empty() ? 5 : *std::max_element(severities.begin(), severities.end());
       // Colours follow the summary's row order, as in every other plot, not the leaderboard's.
       const auto order = robustness.at("descriptors").get<std::vector<std::string>>();
       for (const json& row : metric.at("rows")) {
@@ -401,6 +428,8 @@ std::vector<std::pair<std::string, std::string>> RobustnessPlots(const json& rob
                                    .get<double>());
           series.points.emplace_back(severities[s], 100 * Mean(errors));
         }
+        std::sort(series.points.begin(),
+                  series.points.end());  // the axis may list them in any order
         plot.series.push_back(std::move(series));
       }
       std::string file =
@@ -421,6 +450,17 @@ std::string DefaultReference(const json& summary) {
 }
 
 bool WriteRobustnessFiles(const std::string& folder, const json& summary, bool plots) {
+  // Files of an earlier run into this folder would pass for this one's.
+  const auto remove_stale = [&folder] {
+    std::error_code ec;
+    for (const char* file : {"robustness.md", "robustness.tex", "robustness.csv"})
+      std::filesystem::remove(folder + "/" + file, ec);
+    if (!std::filesystem::is_directory(folder + "/plots", ec)) return;
+    for (const auto& entry : std::filesystem::directory_iterator(folder + "/plots", ec))
+      if (entry.path().filename().string().rfind("robustness_", 0) == 0)
+        std::filesystem::remove(entry.path(), ec);
+  };
+  remove_stale();
   // A shard holds some test cases of every condition: its scores would be a part's.
   const auto shard = summary.find("shard");
   const bool part = shard != summary.end() && shard->is_string() && *shard != "1/1";
@@ -429,7 +469,7 @@ bool WriteRobustnessFiles(const std::string& folder, const json& summary, bool p
   try {
     robustness = MakeRobustness(summary, DefaultReference(summary), folder + "/summary.json");
   } catch (const InputError& e) {
-    Log(LogLevel::kInfo, "no corruption scores: {}", e.what());
+    Log(LogLevel::kWarning, "no corruption scores: {}", e.what());
     return false;
   }
   WriteFileAtomic(folder + "/robustness.md", RobustnessTables(robustness, TableFormat::kMarkdown));

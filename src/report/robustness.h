@@ -36,9 +36,10 @@ bool IsCorruptionSuite(const nlohmann::json& summary);
 //                                        (null: the reference does not lose by the corruption);
 //   mCE, RmCE the means of the defined CE_c, RCE_c (n_ce, n_rce of them); mean_error the mean
 //   of every E_{s,c}. Lower is better in all; CE 1 is the reference's error.
-// Rows are sorted by mCE (then the label). Throws InputError naming `source` when the summary is
-// not a corruption-suite run, the reference is not one of its rows, or a condition has no rate
-// (a shard's summary: merge first).
+// Rows are sorted by mCE (ties in the summary's order). Throws InputError naming `source` when
+// the summary is not a whole corruption-suite run (a shard's, an axis of names or severities
+// that repeats a value, a severity outside 0..5, no clean condition, no corruption at a severity
+// of 1 or more), the reference is not one of its rows, or a condition has no rate.
 nlohmann::json MakeRobustness(const nlohmann::json& summary, const std::string& reference,
                               const std::string& source);
 

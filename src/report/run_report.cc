@@ -716,12 +716,12 @@ void WriteRunFiles(const std::string& folder, const std::vector<TrialRow>& rows,
   WriteFileAtomic(folder + "/summary.tex", SummaryReport(summary, TableFormat::kLatex));
   // A suite's plots against the severity would hold a line per corruption and pipeline: its
   // scores' curves replace them.
-  if (plots && !IsCorruptionSuite(summary)) {
+  const bool scored = WriteRobustnessFiles(folder, summary, plots);
+  if (plots && !scored) {
     std::error_code ec;
     std::filesystem::create_directories(folder + "/plots", ec);
     WritePlots(summary, folder + "/plots");
   }
-  WriteRobustnessFiles(folder, summary, plots);
 }
 
 }  // namespace evalrun

@@ -113,28 +113,32 @@ TEST(JpegTest, LowerQualityLowerPsnrAndOnlyColourChanges) {
 // lit pixel in the far corner makes the whole image the coded rectangle.
 TEST(JpegTest, CodingTheObjectsBlocksEqualsCodingTheWholeImage) {
   const RenderedView clean = RenderPrimitive("torus_green", FacingPlane(0.6));
-  RenderedView cropped = clean, whole = clean;
-  whole.rgb[0] = 1;
-  PerturbationRecord record;
-  Rng rng(1);
-  Jpeg({30}).Apply(&cropped, &record, rng);
-  Jpeg({30}).Apply(&whole, &record, rng);
   const int w = clean.width();
-  size_t compared = 0;
-  for (int y = 32; y < clean.height(); ++y)
-    for (int x = 32; x < w; ++x)
-      for (int c = 0; c < 3; ++c) {
-        const size_t i = 3 * (static_cast<size_t>(y) * w + x) + c;
-        ASSERT_EQ(cropped.rgb[i], whole.rgb[i]) << x << "," << y;
-        ++compared;
-      }
-  EXPECT_GT(compared, 800000u);
-  EXPECT_NE(cropped.rgb, clean.rgb);  // it did code the object
-  // A black image stays black, and is not coded at all.
+  // Every quality: at some, libjpeg decodes a black block as 1 (its DC step does not divide
+  // the black level), and then the whole image must be coded.
+  for (int quality = 1; quality <= 100; ++quality) {
+    RenderedView cropped = clean, whole = clean;
+    whole.rgb[0] = 1;
+    PerturbationRecord cropped_record, whole_record;
+    Rng rng(1);
+    Jpeg({quality}).Apply(&cropped, &cropped_record, rng);
+    Jpeg({quality}).Apply(&whole, &whole_record, rng);
+    size_t differ = 0;
+    for (int y = 32; y < clean.height(); ++y)
+      for (int x = 32; x < w; ++x)
+        for (int c = 0; c < 3; ++c) {
+          const size_t i = 3 * (static_cast<size_t>(y) * w + x) + c;
+          differ += cropped.rgb[i] != whole.rgb[i];
+        }
+    ASSERT_EQ(differ, 0u) << "quality " << quality;
+    if (quality <= 90) EXPECT_NE(cropped.rgb, clean.rgb) << quality;  // it did code the object
+  }
+  // A black image is not coded at all.
   RenderedView black = clean;
   std::fill(black.rgb.begin(), black.rgb.end(), uint8_t{0});
   const std::vector<uint8_t> before = black.rgb;
   PerturbationRecord black_record;
+  Rng rng(1);
   Jpeg({30}).Apply(&black, &black_record, rng);
   EXPECT_EQ(black.rgb, before);
   EXPECT_EQ(black_record.values["psnr_db"], 99);

@@ -86,10 +86,11 @@ TEST(RobustnessTest, ErrorsNameTheSummaryAndWhatIsMissing) {
                 .find("run/summary.json: reference: expected one of the run's "
                       "rows (x, esf), found \"vfh\""),
             std::string::npos);
-  json shard = Suite();
-  shard["rows"].erase(shard["rows"].begin() + 3);
-  const std::string missing = error(shard, "esf");
-  EXPECT_NE(missing.find("merge the shards first"), std::string::npos) << missing;
+  json cut = Suite();
+  cut["rows"].erase(cut["rows"].begin() + 3);
+  const std::string missing = error(cut, "esf");
+  EXPECT_NE(missing.find("every condition of the suite needs scored trials"), std::string::npos)
+      << missing;
   json plain = Suite();
   plain["sweep"] = json::array({{{"key", "perturb.depth_noise.sigma_mm"}, {"values", {0, 1}}}});
   EXPECT_FALSE(IsCorruptionSuite(plain));
@@ -97,6 +98,32 @@ TEST(RobustnessTest, ErrorsNameTheSummaryAndWhatIsMissing) {
   json no_clean = Suite();
   no_clean["sweep"][0]["values"] = {"holes", "jpeg"};
   EXPECT_NE(error(no_clean, "esf").find("expected a clean condition"), std::string::npos);
+  json only_clean = Suite();
+  only_clean["sweep"][1]["values"] = {0};
+  EXPECT_NE(error(only_clean, "esf").find("at a severity of 1 or more"), std::string::npos);
+  json twice = Suite();
+  twice["sweep"][0]["values"] = {"clean", "holes", "holes"};
+  EXPECT_NE(error(twice, "esf").find("expected distinct corruption names"), std::string::npos);
+  json high = Suite();
+  high["sweep"][1]["values"] = {1, 7};
+  EXPECT_NE(error(high, "esf").find("distinct severities from 0 to 5, found 7"), std::string::npos);
+  json shard = Suite();
+  shard["shard"] = "1/2";
+  EXPECT_NE(error(shard, "esf").find("shard: expected a whole run (1/1)"), std::string::npos);
+  json odd = Suite();
+  odd["experiment"] = 42;  // another program's summary: no crash
+  EXPECT_EQ(MakeRobustness(odd, "esf", "s")["experiment"], "");
+}
+
+// Severities listed in any order plot in order, the clean error at 0.
+TEST(RobustnessTest, CurvesRunAlongTheSeverity) {
+  json summary = Suite();
+  summary["sweep"][1]["values"] = {2, 1};
+  const json r = MakeRobustness(summary, "esf", "s");
+  const std::string svg = RobustnessPlots(r).front().second;
+  EXPECT_NE(svg.find("<polyline"), std::string::npos);
+  // x from 0 to 2: the tick labels hold "2" and not only "0".."1".
+  EXPECT_NE(svg.find(">2</text>"), std::string::npos) << svg;
 }
 
 TEST(RobustnessTest, TablesInEveryFormatAndPlotsPerGroup) {
