@@ -56,7 +56,7 @@ RowSummary AggregateTrials(const std::vector<TrialScore>& trials, int max_k) {
   RowSummary row;
   row.n_trials = trials.size();
   std::vector<size_t> in_top_k(static_cast<size_t>(max_k), 0);
-  std::vector<double> rot, trans, yaw, add, adds, add_or_adds;
+  std::vector<double> rot, trans, yaw, add, adds, add_or_adds, bop_mssd, bop_mspd;
   for (const TrialScore& trial : trials) {
     if (trial.failed) {
       ++row.n_failed;
@@ -74,7 +74,11 @@ RowSummary AggregateTrials(const std::vector<TrialScore>& trials, int max_k) {
     AddIfMeasured(trial.errors->add_mm, &add);
     AddIfMeasured(trial.errors->adds_mm, &adds);
     AddIfMeasured(trial.errors->add_or_adds_mm, &add_or_adds);
+    bop_mssd.push_back(trial.errors->bop_mssd);
+    bop_mspd.push_back(trial.errors->bop_mspd);
   }
+  row.bop_ar_mssd = BopAverageRecall(bop_mssd, row.n_trials, BopMssdThresholds());
+  row.bop_ar_mspd = BopAverageRecall(bop_mspd, row.n_trials, BopMspdThresholds());
   row.recognition_rate = Rate(row.n_correct, row.n_trials);
   row.pose_success_rate = Rate(row.n_pose_ok, row.n_trials);
   row.pose_success_rate_of_correct = Rate(row.n_pose_ok, row.n_correct);
@@ -90,6 +94,36 @@ RowSummary AggregateTrials(const std::vector<TrialScore>& trials, int max_k) {
   row.add_or_adds_mm = Summarize(std::move(add_or_adds));
   row.values = {std::move(rot), std::move(trans), std::move(yaw), std::move(add), std::move(adds)};
   return row;
+}
+
+const std::vector<double>& BopMssdThresholds() {
+  static const std::vector<double>* thresholds = [] {
+    auto* values = new std::vector<double>;
+    for (int i = 0; i < 10; ++i) values->push_back(0.05 + i * 0.05);
+    return values;
+  }();
+  return *thresholds;
+}
+
+const std::vector<double>& BopMspdThresholds() {
+  static const std::vector<double>* thresholds =
+      new std::vector<double>{5, 10, 15, 20, 25, 30, 35, 40, 45, 50};
+  return *thresholds;
+}
+
+double BopAverageRecall(const std::vector<double>& errors, size_t targets,
+                        const std::vector<double>& thresholds) {
+  const bool measured =
+      std::any_of(errors.begin(), errors.end(), [](double e) { return !std::isnan(e); });
+  if (targets == 0 || thresholds.empty() || (!errors.empty() && !measured))
+    return std::numeric_limits<double>::quiet_NaN();
+  double sum = 0;
+  for (double threshold : thresholds) {
+    size_t correct = 0;
+    for (double e : errors) correct += e < threshold;  // NaN is never below
+    sum += static_cast<double>(correct) / static_cast<double>(targets);
+  }
+  return sum / static_cast<double>(thresholds.size());
 }
 
 }  // namespace evalrun

@@ -56,6 +56,12 @@ struct RowSummary {
   ErrorStats adds_mm;
   ErrorStats add_or_adds_mm;
 
+  // The BOP Challenge's average recalls of MSSD and MSPD (BopAverageRecall over every trial,
+  // one ground-truth instance each); higher is better; NaN without trials, or when no pose of
+  // the right object could be measured (no model points; MSPD: no camera).
+  double bop_ar_mssd = std::numeric_limits<double>::quiet_NaN();
+  double bop_ar_mspd = std::numeric_limits<double>::quiet_NaN();
+
   // The values behind the error statistics, sorted ascending (for their bootstrap intervals).
   struct Values {
     std::vector<double> rot_err_deg, trans_err_mm, yaw_err_deg, add_mm, adds_mm;
@@ -63,5 +69,20 @@ struct RowSummary {
 };
 
 RowSummary AggregateTrials(const std::vector<TrialScore>& trials, int max_k = 1);
+
+// The BOP Challenge's correctness thresholds: MSSD over the diameter 0.05, 0.10, ... 0.50 and
+// MSPD 5, 10, ... 50 px at 640 px width (bop_toolkit scripts/eval_bop19_pose.py, as
+// np.arange(0.05, 0.51, 0.05) computes them).
+const std::vector<double>& BopMssdThresholds();
+const std::vector<double>& BopMspdThresholds();
+
+// The BOP average recall of one error (Hodan et al., "BOP Challenge 2020 on 6D Object
+// Localization", ECCVW 2020; bop_toolkit eval_bop19_pose.py, eval_calc_scores.py,
+// pose_matching.py): the mean over `thresholds` of the recall, the share of the `targets`
+// ground-truth instances whose estimate has an error below the threshold (strictly, as
+// pose_matching tests it). `errors`: one per instance with an estimate of the right object
+// (NaN: not measured). In [0, 1], higher is better; NaN when targets is 0 or every error is NaN.
+double BopAverageRecall(const std::vector<double>& errors, size_t targets,
+                        const std::vector<double>& thresholds);
 
 }  // namespace evalrun

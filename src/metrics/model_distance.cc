@@ -123,6 +123,29 @@ double AddSMm(const Pose& est_cam_from_model, const Pose& gt_cam_from_model,
   return AddSMm(est_cam_from_model, gt_cam_from_model, PointIndex(model_points));
 }
 
+namespace {
+
+// The angular step of a continuous symmetry's samples: a turn by it moves no model point more
+// than `max_sample_error_fraction` of the diameter (bop_toolkit's max_sym_disc_step: 1 %).
+// Whole turns for the other kinds.
+double SymmetryStep(const MetricModel& model, double max_sample_error_fraction) {
+  const Symmetry& symmetry = model.symmetry();
+  double step = 2.0 * M_PI;
+  if (symmetry.kind != Symmetry::Kind::kContinuous) return step;
+  EVALRUN_CHECK(max_sample_error_fraction > 0, "symmetry sampling error must be > 0");
+  const Eigen::Vector3d axis = symmetry.axis.normalized();
+  double max_radius = 0;
+  for (const auto& x : model.index().points()) {
+    const Eigen::Vector3d v = x - symmetry.origin;
+    max_radius = std::max(max_radius, (v - v.dot(axis) * axis).norm());
+  }
+  if (max_radius > 0)
+    step = std::min(step, max_sample_error_fraction * model.diameter_m() / max_radius);
+  return step;
+}
+
+}  // namespace
+
 double MssdMm(const Pose& est_cam_from_model, const Pose& gt_cam_from_model,
               const MetricModel& model, double max_sample_error_fraction) {
   if (!model.has_points()) return kNaN;
@@ -132,21 +155,9 @@ double MssdMm(const Pose& est_cam_from_model, const Pose& gt_cam_from_model,
   if (symmetry.kind == Symmetry::Kind::kSphere)
     return TranslationErrorMm(est_cam_from_model, gt_cam_from_model, symmetry);
   const std::vector<Eigen::Vector3d>& points = model.index().points();
-  double step = 2.0 * M_PI;
-  if (symmetry.kind == Symmetry::Kind::kContinuous) {
-    EVALRUN_CHECK(max_sample_error_fraction > 0, "MSSD sampling error must be > 0");
-    // A turn by `step` moves a point at distance r from the axis by at most r * step.
-    const Eigen::Vector3d axis = symmetry.axis.normalized();
-    double max_radius = 0;
-    for (const auto& x : points) {
-      const Eigen::Vector3d v = x - symmetry.origin;
-      max_radius = std::max(max_radius, (v - v.dot(axis) * axis).norm());
-    }
-    if (max_radius > 0)
-      step = std::min(step, max_sample_error_fraction * model.diameter_m() / max_radius);
-  }
   double best_sq = std::numeric_limits<double>::infinity();
-  for (const Pose& gt_model_from_model : SymmetryTransforms(symmetry, step)) {
+  for (const Pose& gt_model_from_model :
+       SymmetryTransforms(symmetry, SymmetryStep(model, max_sample_error_fraction))) {
     const Pose est_from_gt =
         EstModelFromGtModel(est_cam_from_model, gt_cam_from_model * gt_model_from_model);
     double worst_sq = 0;
@@ -157,6 +168,41 @@ double MssdMm(const Pose& est_cam_from_model, const Pose& gt_cam_from_model,
     best_sq = std::min(best_sq, worst_sq);
   }
   return 1000.0 * std::sqrt(best_sq);
+}
+
+double MspdPx(const Pose& est_cam_from_model, const Pose& gt_cam_from_model,
+              const MetricModel& model, const Pinhole& camera, double max_sample_error_fraction) {
+  if (!model.has_points()) return kNaN;
+  const std::vector<Eigen::Vector3d>& points = model.index().points();
+  const auto project = [&camera](const Eigen::Vector3d& c) {
+    return Eigen::Vector2d(camera.fx * c.x() / c.z() + camera.cx,
+                           camera.fy * c.y() / c.z() + camera.cy);
+  };
+  std::vector<Eigen::Vector2d> est(points.size());
+  for (size_t i = 0; i < points.size(); ++i) est[i] = project(est_cam_from_model * points[i]);
+  std::vector<Pose> symmetries;
+  if (model.symmetry().kind == Symmetry::Kind::kSphere) {
+    // No finite sampling of every rotation: the truth turned about the centre to R_est, the
+    // rotation MssdMm's exact answer uses (an upper bound of the projected minimum).
+    const Eigen::Vector3d o = model.symmetry().origin;
+    const Eigen::Matrix3d turn =
+        gt_cam_from_model.rotation.transpose() * est_cam_from_model.rotation;
+    symmetries = {Pose::Identity(), Pose(turn, o - turn * o)};
+  } else {
+    symmetries =
+        SymmetryTransforms(model.symmetry(), SymmetryStep(model, max_sample_error_fraction));
+  }
+  double best_sq = std::numeric_limits<double>::infinity();
+  for (const Pose& gt_model_from_model : symmetries) {
+    const Pose gt = gt_cam_from_model * gt_model_from_model;
+    double worst_sq = 0;
+    for (size_t i = 0; i < points.size(); ++i) {
+      worst_sq = std::max(worst_sq, (project(gt * points[i]) - est[i]).squaredNorm());
+      if (worst_sq >= best_sq) break;  // this symmetry cannot win any more
+    }
+    best_sq = std::min(best_sq, worst_sq);
+  }
+  return std::sqrt(best_sq);
 }
 
 }  // namespace evalrun

@@ -83,4 +83,19 @@ AddResult AddAndAddSMm(const Pose& est_cam_from_model, const Pose& gt_cam_from_m
 double MssdMm(const Pose& est_cam_from_model, const Pose& gt_cam_from_model,
               const MetricModel& model, double max_sample_error_fraction = 0.01);
 
+// A pinhole camera, pixels (pixel centres at integers), and its image width.
+struct Pinhole {
+  double fx = 525, fy = 525, cx = 319.5, cy = 239.5;
+  int width = 640;
+};
+
+// MSPD (same paper; bop_toolkit pose_error.mspd): min over the object's symmetries S of max over
+// the points x of the distance between the projections of R_est x + t_est and of the truth
+// moved by S, pixels. Symmetries sampled as MssdMm samples them; a sphere compares the truth
+// turned to the estimate's rotation (MssdMm's exact answer), an upper bound of the projected
+// minimum. NaN without points.
+double MspdPx(const Pose& est_cam_from_model, const Pose& gt_cam_from_model,
+              const MetricModel& model, const Pinhole& camera,
+              double max_sample_error_fraction = 0.01);
+
 }  // namespace evalrun

@@ -72,11 +72,18 @@ struct PoseErrors {
   // ADD(-S): ADD-S for an object with a declared symmetry, ADD otherwise (Hinterstoisser et
   // al. 2012); what the ADD criterion tests.
   double add_or_adds_mm = std::numeric_limits<double>::quiet_NaN();
+  // The BOP Challenge's errors as its thresholds take them (bop_toolkit
+  // scripts/eval_calc_scores.py): MSSD over the object's diameter, and MSPD in pixels of an
+  // image 640 px wide (MSPD x 640 / width). NaN without model points; MSPD also without a
+  // camera (whole-object observations).
+  double bop_mssd = std::numeric_limits<double>::quiet_NaN();
+  double bop_mspd = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Every error of PoseErrors for one estimate; ADD and ADD-S from one pass over the points.
+// `camera` is the view's, for MSPD; null: no MSPD.
 PoseErrors ScorePose(const Pose& est_cam_from_model, const Pose& gt_cam_from_model,
-                     const MetricModel& model);
+                     const MetricModel& model, const Pinhole* camera = nullptr);
 
 // Right object and errors within `thresholds`. With the ADD criterion enabled, a NaN ADD (a
 // model without points) fails it: a criterion that cannot be tested is not passed.
@@ -100,7 +107,8 @@ struct TrialScore {
 TrialScore ScoreTrial(const std::string& true_object,
                       const std::vector<std::string>& ranked_objects,
                       const std::optional<Pose>& est_cam_from_model, const Pose& gt_cam_from_model,
-                      const MetricModel& true_model, const SuccessThresholds& thresholds);
+                      const MetricModel& true_model, const SuccessThresholds& thresholds,
+                      const Pinhole* camera = nullptr);
 
 // The score of a trial that failed before predicting anything.
 TrialScore FailedTrial();

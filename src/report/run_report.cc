@@ -505,34 +505,37 @@ nlohmann::json MakeSummary(const SummaryPlan& plan, const std::vector<TrialRow>&
     nlohmann::json top_k = nlohmann::json::array();
     for (double rate : s.top_k_rates) top_k.push_back(Json(rate));
     const ErrorStats inlier_stats = Summarize(inliers);
-    nlohmann::json row{{"descriptor", plan.descriptors[d]},
-                       {"condition", ConditionJson(plan.sweep, conditions[c])},
-                       {"n_trials", s.n_trials},
-                       {"n_failed", s.n_failed - rejected},
-                       {"n_rejected", rejected},
-                       {"n_refine_failed", refine_failed},
-                       {"n_correct", s.n_correct},
-                       {"n_pose_ok", s.n_pose_ok},
-                       {"recognition_rate", Json(s.recognition_rate)},
-                       {"pose_success_rate", Json(s.pose_success_rate)},
-                       {"pose_success_rate_of_correct", Json(s.pose_success_rate_of_correct)},
-                       {"top_k_rates", top_k},
-                       {"rot_err_deg", StatsJson(s.rot_err_deg, true)},
-                       {"trans_err_mm", StatsJson(s.trans_err_mm, true)},
-                       {"yaw_err_deg", StatsJson(s.yaw_err_deg, true)},
-                       {"yaw_within_30_rate", Share(yaw_within_30, yaw_scored)},
-                       // Front / back confusions (the CCH paper's mirror poses): within 30 degrees
-                       // of a half turn.
-                       {"yaw_mirror_rate", Share(yaw_mirrored, yaw_scored)},
-                       {"add_mm", StatsJson(s.add_mm, false)},
-                       {"adds_mm", StatsJson(s.adds_mm, false)},
-                       {"inlier_fraction", StatsJson(inlier_stats, false)},
-                       {"time_ms",
-                        {{"render", TimeJson(render)},
-                         {"preprocess", TimeJson(preprocess)},
-                         {"feature", TimeJson(feature)},
-                         {"match", TimeJson(match)},
-                         {"pose", TimeJson(pose)}}}};
+    nlohmann::json row{
+        {"descriptor", plan.descriptors[d]},
+        {"condition", ConditionJson(plan.sweep, conditions[c])},
+        {"n_trials", s.n_trials},
+        {"n_failed", s.n_failed - rejected},
+        {"n_rejected", rejected},
+        {"n_refine_failed", refine_failed},
+        {"n_correct", s.n_correct},
+        {"n_pose_ok", s.n_pose_ok},
+        {"recognition_rate", Json(s.recognition_rate)},
+        {"pose_success_rate", Json(s.pose_success_rate)},
+        {"pose_success_rate_of_correct", Json(s.pose_success_rate_of_correct)},
+        {"top_k_rates", top_k},
+        {"rot_err_deg", StatsJson(s.rot_err_deg, true)},
+        {"trans_err_mm", StatsJson(s.trans_err_mm, true)},
+        {"yaw_err_deg", StatsJson(s.yaw_err_deg, true)},
+        {"yaw_within_30_rate", Share(yaw_within_30, yaw_scored)},
+        // Front / back confusions (the CCH paper's mirror poses): within 30 degrees
+        // of a half turn.
+        {"yaw_mirror_rate", Share(yaw_mirrored, yaw_scored)},
+        {"add_mm", StatsJson(s.add_mm, false)},
+        {"adds_mm", StatsJson(s.adds_mm, false)},
+        // The BOP Challenge's average recalls (BopAverageRecall).
+        {"bop", {{"ar_mssd", Json(s.bop_ar_mssd)}, {"ar_mspd", Json(s.bop_ar_mspd)}}},
+        {"inlier_fraction", StatsJson(inlier_stats, false)},
+        {"time_ms",
+         {{"render", TimeJson(render)},
+          {"preprocess", TimeJson(preprocess)},
+          {"feature", TimeJson(feature)},
+          {"match", TimeJson(match)},
+          {"pose", TimeJson(pose)}}}};
     intervals.AddTo(s, correct_and_posed, &row);
     row["yaw_within_30_rate_ci"] = intervals.Rate(yaw_within_30, yaw_scored);
     row["yaw_mirror_rate_ci"] = intervals.Rate(yaw_mirrored, yaw_scored);

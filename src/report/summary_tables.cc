@@ -481,6 +481,8 @@ std::string LongFormCsv(const json& summary) {
   for (const Stat& stat : headline)
     for (int bound : {0, 1})
       stats.push_back({stat.column + (bound ? "_high" : "_low"), stat.path, bound});
+  stats.push_back({"bop_ar_mssd", {"bop", "ar_mssd"}});
+  stats.push_back({"bop_ar_mspd", {"bop", "ar_mspd"}});
 
   Table table;
   table.header.push_back("descriptor");
@@ -560,6 +562,16 @@ MetricInfo ParseMetricPath(const std::string& metric) {
     info.decimals = 1;
     return info;
   }
+  if (metric == "bop.ar_mssd" || metric == "bop.ar_mspd") {
+    info.name = metric;
+    info.path = {"bop", metric.substr(4)};
+    info.title = metric == "bop.ar_mssd" ? "BOP average recall of MSSD, AR_MSSD (%)"
+                                         : "BOP average recall of MSPD, AR_MSPD (%)";
+    info.is_rate = true;
+    info.higher_is_better = true;
+    info.decimals = 1;
+    return info;
+  }
   if (metric == "recognition_rate" || metric == "pose_success_rate") {
     info.name = metric;
     info.path = {metric};
@@ -597,7 +609,7 @@ MetricInfo ParseMetricPath(const std::string& metric) {
       "metric: expected recognition_rate, pose_success_rate, rot_err_deg[.mean|.median|.rmse], "
       "trans_err_mm[.mean|.median|.rmse], yaw_err_deg[.mean|.median|.rmse], "
       "yaw_within_30_rate, yaw_mirror_rate, loc_rate, localisation.{winnr|winsz|int}, "
-      "add_mm[.mean|.median], truth_distance[.mean|.median] or "
+      "bop.ar_mssd, bop.ar_mspd, add_mm[.mean|.median], truth_distance[.mean|.median] or "
       "time_ms.{feature|match|pose|render}[.mean|.median|.p95], found \"" +
       metric + "\"");
 }
@@ -876,8 +888,12 @@ std::string SummaryReport(const json& summary, TableFormat format, const TableOp
   const std::string experiment = Experiment(summary);
   const PairwiseIndex pairwise(summary);  // read once for every table
   const double alpha = pairwise.alpha();
-  const std::vector<std::string> metrics = {"recognition_rate", "pose_success_rate", "rot_err_deg",
-                                            "trans_err_mm", "time_ms.feature"};
+  std::vector<std::string> metrics = {"recognition_rate", "pose_success_rate", "rot_err_deg",
+                                      "trans_err_mm", "time_ms.feature"};
+  // The BOP average recalls, in summaries that have them (written since they exist).
+  const json& rows = summary.at("rows");
+  if (std::any_of(rows.begin(), rows.end(), [](const json& r) { return r.contains("bop"); }))
+    metrics.insert(metrics.begin() + 2, {"bop.ar_mssd", "bop.ar_mspd"});
   std::string out;
   const auto capitalised = [](std::string title) {
     title[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(title[0])));

@@ -120,6 +120,8 @@ TrialScore TrialRow::Score() const {
     errors.yaw_err_deg = yaw_err_deg;
     errors.add_mm = add_mm;
     errors.adds_mm = adds_mm;
+    errors.bop_mssd = bop_mssd;
+    errors.bop_mspd = bop_mspd;
     score.errors = errors;
   }
   return score;

@@ -58,6 +58,9 @@ struct TrialRow {
   // (NaN without a pose); lower is better.
   double rot_err_deg = kNaN, trans_err_mm = kNaN, add_mm = kNaN, adds_mm = kNaN;
   double yaw_err_deg = kNaN;  // the turn about the model's vertical (z) only
+  // The BOP Challenge's MSSD over the diameter and MSPD in px of a 640-px-wide image
+  // (PoseErrors::bop_mssd, bop_mspd), NaN without a pose.
+  double bop_mssd = kNaN, bop_mspd = kNaN;
   bool pose_ok = false;
   double inlier_fraction = kNaN;  // verification score
   // Render-and-compare verification (verify.render_compare): the score in [0, 1], higher is
@@ -124,6 +127,8 @@ struct TrialRow {
     v("add_mm", row.add_mm);
     v("adds_mm", row.adds_mm);
     v("yaw_err_deg", row.yaw_err_deg);
+    v("bop_mssd", row.bop_mssd);
+    v("bop_mspd", row.bop_mspd);
     v("pose_ok", row.pose_ok);
     v("inlier_fraction", row.inlier_fraction);
     v("render_score", row.render_score);

@@ -183,8 +183,8 @@ TrialRow RunPipeline(const ConditionState& condition, size_t d, const PreparedVi
   input.seed = prepared.seed;
   input.renderer = renderer;
   input.signatures = memo;
-  return ScoreOutcome(row, pipeline.Run(input), prepared.truth, catalog, models,
-                      condition.experiment.options.metrics.success);
+  return ScoreOutcome(row, pipeline.Run(input), prepared.truth, view.observation.view, catalog,
+                      models, condition.experiment.options.metrics.success);
 }
 
 // A capture: every cluster through the pipelines that take the segmentation as given (detection

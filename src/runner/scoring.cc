@@ -8,7 +8,7 @@
 namespace evalrun {
 
 TrialRow ScoreOutcome(TrialRow row, const TrialOutcome& outcome, const GroundTruth& truth,
-                      const Catalog& catalog, const ObjectModels& models,
+                      const RenderedView* view, const Catalog& catalog, const ObjectModels& models,
                       const SuccessThresholds& thresholds) {
   std::vector<std::string> ranked;
   for (const Hypothesis& hypothesis : outcome.hypotheses)
@@ -44,9 +44,13 @@ TrialRow ScoreOutcome(TrialRow row, const TrialOutcome& outcome, const GroundTru
     row.correct = row.rank == 1;
     return row;
   }
+  std::optional<Pinhole> camera;
+  if (view != nullptr)
+    camera = Pinhole{view->intrinsics.fx, view->intrinsics.fy, view->intrinsics.cx,
+                     view->intrinsics.cy, view->intrinsics.width};
   const TrialScore score =
       ScoreTrial(truth_id, ranked, outcome.cam_from_model, *truth.cam_from_model,
-                 models.metric[truth.object], thresholds);
+                 models.metric[truth.object], thresholds, camera ? &*camera : nullptr);
   row.rank = score.rank;
   row.correct = score.correct;
   row.pose_ok = score.pose_ok;
@@ -56,12 +60,15 @@ TrialRow ScoreOutcome(TrialRow row, const TrialOutcome& outcome, const GroundTru
     row.yaw_err_deg = score.errors->yaw_err_deg;
     row.add_mm = score.errors->add_mm;
     row.adds_mm = score.errors->adds_mm;
+    row.bop_mssd = score.errors->bop_mssd;
+    row.bop_mspd = score.errors->bop_mspd;
   }
   return row;
 }
 
 TrialRow ScoreAbsence(TrialRow row, bool detected) {
   row.rot_err_deg = row.trans_err_mm = row.add_mm = row.adds_mm = row.yaw_err_deg = TrialRow::kNaN;
+  row.bop_mssd = row.bop_mspd = TrialRow::kNaN;
   if (detected) {
     // A scene's best detection comes unscored (SelectSceneRow); here it is scored, as wrong.
     if (row.status == TrialStatus::kUnscored) row.status = TrialStatus::kOk;

@@ -19,16 +19,18 @@ namespace evalrun {
 // true object without a pose scores the recognition alone, no true object nothing. Failed and
 // rejected outcomes keep what they found, unscored. In a scene without the dataset's objects
 // (truth.absent) a standing outcome is a false positive and a rejected or not_found one the
-// right answer (ScoreAbsence).
+// right answer (ScoreAbsence). `view` is the image the pipeline saw (its camera gives MSPD;
+// null for whole-object observations).
 TrialRow ScoreOutcome(TrialRow row, const TrialOutcome& outcome, const GroundTruth& truth,
-                      const Catalog& catalog, const ObjectModels& models,
+                      const RenderedView* view, const Catalog& catalog, const ObjectModels& models,
                       const SuccessThresholds& thresholds);
 
 // Scores a row of a scene that holds none of the dataset's objects (scenes.files[].object
 // "none"), where "not here" is the right answer. `detected`: a detection stands (the row's
 // predicted_object, at its cluster and pose). Then the row is a false positive: wrong, pose
-// failed, and scored (an unscored scene answer becomes ok). Otherwise it is right: correct, rank 1 and pose_ok (there is no pose to get wrong),
-// status not_found, what the pipeline said kept in the message. Pure.
+// failed, and scored (an unscored scene answer becomes ok). Otherwise it is right: correct, rank 1
+// and pose_ok (there is no pose to get wrong), status not_found, what the pipeline said kept in the
+// message. Pure.
 TrialRow ScoreAbsence(TrialRow row, bool detected);
 
 }  // namespace evalrun

@@ -93,6 +93,26 @@ void BM_Mssd(benchmark::State& state) {
 }
 BENCHMARK(BM_Mssd)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
+void BM_Mspd(benchmark::State& state) {
+  Symmetry cylinder = Symmetry::Continuous(Eigen::Vector3d::UnitZ());
+  cylinder.rotations = {test::Rot(180, Eigen::Vector3d::UnitX())};
+  const MetricModel model(Cylinder(10000), state.range(0) ? cylinder : Symmetry::Cube());
+  const Pose est = Estimate(1);
+  for (auto _ : state) benchmark::DoNotOptimize(MspdPx(est, kTruth, model, Pinhole{}));
+}
+BENCHMARK(BM_Mspd)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// Every error of a trial, MSPD included (a view's camera), as the runner scores it.
+void BM_ScorePoseWithCamera(benchmark::State& state) {
+  Symmetry cylinder = Symmetry::Continuous(Eigen::Vector3d::UnitZ());
+  cylinder.rotations = {test::Rot(180, Eigen::Vector3d::UnitX())};
+  const MetricModel model(Cylinder(10000), cylinder);
+  const Pose est = Estimate(static_cast<int>(state.range(0)));
+  const Pinhole camera;
+  for (auto _ : state) benchmark::DoNotOptimize(ScorePose(est, kTruth, model, &camera));
+}
+BENCHMARK(BM_ScorePoseWithCamera)->Arg(0)->Arg(2)->Unit(benchmark::kMillisecond);
+
 void BM_ModelDiameter(benchmark::State& state) {
   const auto points = Cylinder(static_cast<int>(state.range(0)));
   for (auto _ : state) benchmark::DoNotOptimize(ModelDiameter(points));

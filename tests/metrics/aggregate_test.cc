@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -125,6 +127,47 @@ TEST(AggregateTest, EmptyRowIsNaNNotAnError) {
   const RowSummary failed = AggregateTrials({FailedTrial()});
   EXPECT_EQ(failed.recognition_rate, 0.0);
   EXPECT_TRUE(std::isnan(failed.pose_success_rate_of_correct));
+}
+
+}  // namespace
+}  // namespace evalrun
+
+namespace evalrun {
+namespace {
+
+// BOP's thresholds as np.arange makes them, and recalls counted strictly below each.
+TEST(BopAverageRecallTest, ThresholdsAndStrictRecallByHand) {
+  const std::vector<double>& mssd = BopMssdThresholds();
+  ASSERT_EQ(mssd.size(), 10u);
+  EXPECT_EQ(mssd[2], 0.05 + 2 * 0.05);  // 0.15000000000000002, as numpy's arange
+  EXPECT_EQ(BopMspdThresholds().back(), 50);
+  // Four instances: errors 0.05 (not below 0.05: strict), 0.12, 0.5 (never below), unmeasured.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<double> errors = {0.05, 0.12, 0.5, nan};
+  // Recall at 0.05: 0; 0.10: 1/4; 0.15 .. 0.50: 2/4 (eight thresholds).
+  EXPECT_NEAR(BopAverageRecall(errors, 4, mssd), (0 + 0.25 + 8 * 0.5) / 10, 1e-12);
+  // A fifth instance without any estimate only adds to the denominator.
+  EXPECT_NEAR(BopAverageRecall(errors, 5, mssd), (0 + 0.2 + 8 * 0.4) / 10, 1e-12);
+  EXPECT_EQ(BopAverageRecall({}, 3, mssd), 0.0);              // nothing estimated: nothing recalled
+  EXPECT_TRUE(std::isnan(BopAverageRecall({nan}, 3, mssd)));  // nothing could be measured
+  EXPECT_TRUE(std::isnan(BopAverageRecall({}, 0, mssd)));
+}
+
+TEST(BopAverageRecallTest, RowsCountOnlyTheRightObjectsPoses) {
+  std::vector<TrialScore> trials(4);
+  for (TrialScore& t : trials) {
+    t.rank = 1;
+    t.correct = true;
+    t.errors = PoseErrors{};
+    t.errors->bop_mssd = 0.01;
+    t.errors->bop_mspd = 1;
+  }
+  trials[1].correct = false;  // a wrong object's pose: no estimate of this instance
+  trials[1].rank = 2;
+  trials[2] = FailedTrial();
+  const RowSummary row = AggregateTrials(trials);
+  EXPECT_NEAR(row.bop_ar_mssd, 0.5, 1e-12);
+  EXPECT_NEAR(row.bop_ar_mspd, 0.5, 1e-12);
 }
 
 }  // namespace

@@ -170,5 +170,36 @@ TEST(MssdTest, HandValuesAndSymmetries) {
       std::isnan(MssdMm(gt, gt, MetricModel(std::vector<Eigen::Vector3f>(), Symmetry::None()))));
 }
 
+// MSPD by hand: a translation parallel to the image plane at depth z moves every projection by
+// f * d / z pixels.
+TEST(MspdTest, HandValuesAndSymmetries) {
+  std::mt19937 rng(3);
+  const auto cylinder_points = CylinderSurface(0.03, 0.04, 9, 72);
+  const MetricModel cylinder(cylinder_points, Cylinder());
+  const MetricModel rigid(cylinder_points, Symmetry::None());
+  const Pinhole camera;  // f = 525
+  // The model frame's points at 0.7 m straight ahead, so every point is in front.
+  const Pose gt(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 0.7));
+  EXPECT_LT(MspdPx(gt, gt, cylinder, camera), 1e-9);
+  Pose shifted = gt;
+  shifted.translation.x() += 0.002;
+  // Every point moves by 525 * 0.002 / z px, most for the nearest (z = 0.7 - 0.03 at the rim).
+  double nearest = 1e9;
+  for (const auto& p : cylinder_points)
+    nearest = std::min(nearest, 0.7 + static_cast<double>(p.z()));
+  EXPECT_NEAR(MspdPx(shifted, gt, rigid, camera), 525 * 0.002 / nearest, 1e-6);
+  // A turn about the symmetry axis: nothing to see, within the 1 % sampling.
+  const Pose turned(Rot(77, kZ), gt.translation);
+  EXPECT_LT(MspdPx(turned, gt, cylinder, camera), 0.01 * 0.1 * 525 / 0.6);
+  EXPECT_GT(MspdPx(turned, gt, rigid, camera), 10.0);
+  // A sphere: the truth turned to the estimate leaves the centre's offset.
+  const MetricModel ball(RandomBox(300, Eigen::Vector3d(0.05, 0.05, 0.05), &rng),
+                         Symmetry::Sphere());
+  const Pose spun(test::RandomRotation(&rng), gt.translation);
+  EXPECT_LT(MspdPx(spun, gt, ball, camera), 1e-6);
+  EXPECT_TRUE(std::isnan(
+      MspdPx(gt, gt, MetricModel(std::vector<Eigen::Vector3f>(), Symmetry::None()), camera)));
+}
+
 }  // namespace
 }  // namespace evalrun

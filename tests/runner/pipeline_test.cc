@@ -83,8 +83,8 @@ class ScoreOutcomeTest : public ::testing::Test {
 };
 
 TEST_F(ScoreOutcomeTest, AStandingOutcomeIsScoredAgainstTheTruth) {
-  const TrialRow row = ScoreOutcome(base_, Outcome(TrialStatus::kOk, off_), {0, truth_}, catalog_,
-                                    models_, SuccessThresholds{});
+  const TrialRow row = ScoreOutcome(base_, Outcome(TrialStatus::kOk, off_), {0, truth_}, nullptr,
+                                    catalog_, models_, SuccessThresholds{});
   EXPECT_EQ(row.predicted_object, "sphere");
   EXPECT_EQ(row.rank, 2);
   EXPECT_FALSE(row.correct);
@@ -100,7 +100,7 @@ TEST_F(ScoreOutcomeTest, AStandingOutcomeIsScoredAgainstTheTruth) {
 
 TEST_F(ScoreOutcomeTest, RejectedKeepsWhatItFoundUnscored) {
   const TrialRow row = ScoreOutcome(base_, Outcome(TrialStatus::kRejected, truth_), {0, truth_},
-                                    catalog_, models_, SuccessThresholds{});
+                                    nullptr, catalog_, models_, SuccessThresholds{});
   EXPECT_EQ(row.status, TrialStatus::kRejected);
   EXPECT_EQ(row.predicted_object, "sphere");
   EXPECT_EQ(row.est_pose.size(), 12u);
@@ -112,12 +112,13 @@ TEST_F(ScoreOutcomeTest, WithoutATruePoseOnlyTheRecognitionIsScored) {
   TrialOutcome outcome = Outcome(TrialStatus::kOk, off_);
   outcome.hypotheses = {{0, 0.1}};
   const TrialRow row =
-      ScoreOutcome(base_, outcome, {0, std::nullopt}, catalog_, models_, SuccessThresholds{});
+      ScoreOutcome(base_, outcome, {0, std::nullopt}, nullptr, catalog_, models_,
+                   SuccessThresholds{});
   EXPECT_EQ(row.rank, 1);
   EXPECT_TRUE(row.correct);
   EXPECT_TRUE(std::isnan(row.rot_err_deg));
   const TrialRow unknown = ScoreOutcome(base_, outcome, {TrialInput::kNoObject, std::nullopt},
-                                        catalog_, models_, SuccessThresholds{});
+                                        nullptr, catalog_, models_, SuccessThresholds{});
   EXPECT_EQ(unknown.rank, 0);
   EXPECT_FALSE(unknown.correct);
   EXPECT_EQ(unknown.predicted_object, "cube");
