@@ -1,5 +1,9 @@
 #pragma once
 
+#include <array>
+#include <cstdint>
+#include <optional>
+
 #include "perturb/perturbation.h"
 
 namespace evalrun {
@@ -10,10 +14,11 @@ namespace evalrun {
 // corruption suite ~ quality 50, a typical webcam stream). Deterministic: no random draw.
 //   rgb: the decoded image;
 //   depth, mask, rectangle: unchanged.
-// Where black decodes to black at the quality, only the 16 px-aligned rectangle around the
-// non-black pixels, with a black border of 16 px, is coded: JPEG codes those blocks exactly as
-// it would within the whole image, so the result is the whole image's (a test holds the two
-// equal at every quality).
+// Only the 16 px-aligned rectangle around the non-black pixels, with a black border of 16 px,
+// is coded: JPEG codes those blocks exactly as it would within the whole image, and the black
+// blocks outside come back as one colour (black, or (1, 1, 1) at qualities whose DC step does
+// not divide the black level, 70 among them), so the result is the whole image's (a test holds
+// the two equal at every quality).
 // Record: "psnr_db" (of the decoded image against the original, over the whole image; 99 when
 // they are equal).
 struct JpegOptions {
@@ -34,9 +39,11 @@ class Jpeg : public PerturbationWithOptions<JpegOptions> {
   void Apply(RenderedView* view, PerturbationRecord* record, Rng& rng) const override;
 
  private:
-  // Whether a black block decodes to black at this quality: the DC step does not divide the
-  // black level at every quality (at 70 black comes back as 1), and then every block is coded.
-  bool black_stays_black_ = false;
+  // Codes the crop [x0, x1) x [y0, y1) in place; returns its squared error.
+  double CodeCrop(int x0, int y0, int x1, int y1, RenderedView* view) const;
+  // What a black block decodes to at this quality, when it is one colour (else every block is
+  // coded).
+  std::optional<std::array<uint8_t, 3>> black_decoded_;
 };
 
 }  // namespace evalrun

@@ -130,6 +130,9 @@ EVALRUN_PERTURB_BENCH(motion_blur_9px,
 // The corruption suite's most expensive levels (docs/corruptions.md).
 EVALRUN_PERTURB_BENCH(corruption_motion_blur_5,
                       R"([{"type": "corruption", "name": "motion_blur", "severity": 5}])");
+// Quality 70: a black block decodes to (1, 1, 1), the background is filled, not coded.
+EVALRUN_PERTURB_BENCH(corruption_jpeg_2,
+                      R"([{"type": "corruption", "name": "jpeg", "severity": 2}])");
 EVALRUN_PERTURB_BENCH(corruption_jpeg_5,
                       R"([{"type": "corruption", "name": "jpeg", "severity": 5}])");
 BENCHMARK(BM_ChainCopy)->Unit(benchmark::kMillisecond);

@@ -131,7 +131,9 @@ TEST(JpegTest, CodingTheObjectsBlocksEqualsCodingTheWholeImage) {
           differ += cropped.rgb[i] != whole.rgb[i];
         }
     ASSERT_EQ(differ, 0u) << "quality " << quality;
-    if (quality <= 90) EXPECT_NE(cropped.rgb, clean.rgb) << quality;  // it did code the object
+    if (quality <= 90) {
+      EXPECT_NE(cropped.rgb, clean.rgb) << quality;  // it did code the object
+    }
   }
   // A black image is not coded at all.
   RenderedView black = clean;
