@@ -210,8 +210,16 @@ json MakeRobustness(const json& summary, const std::string& reference, const std
         "{}: sweep: expected a clean condition ({} \"clean\" or {} 0) for the relative scores, "
         "found none",
         source, kCorruptionNameKey, kCorruptionSeverityKey));
+  std::vector<std::string> scored(std::begin(kMetrics), std::end(kMetrics));
+  // The BOP average recall of MSSD where every row has one (summaries since it exists, objects
+  // with model points).
+  const json& rows = summary.at("rows");
+  if (!rows.empty() && std::all_of(rows.begin(), rows.end(), [](const json& row) {
+        return std::isfinite(MetricValue(row, ParseMetric("bop.ar_mssd")));
+      }))
+    scored.push_back("bop.ar_mssd");
   json metrics = json::array();
-  for (const char* metric : kMetrics)
+  for (const std::string& metric : scored)
     metrics.push_back(
         ScoreMetric(summary, ParseMetric(metric), reference, corruptions, severities, source));
   const auto experiment = summary.find("experiment");
@@ -432,9 +440,10 @@ std::vector<std::pair<std::string, std::string>> RobustnessPlots(const json& rob
                   series.points.end());  // the axis may list them in any order
         plot.series.push_back(std::move(series));
       }
-      std::string file =
-          "robustness_" + metric.at("metric").get<std::string>() + "_" + group + ".svg";
+      std::string file = "robustness_" + metric.at("metric").get<std::string>() + "_" + group;
       std::replace(file.begin(), file.end(), ' ', '_');
+      std::replace(file.begin(), file.end(), '.', '_');  // bop.ar_mssd
+      file += ".svg";
       plots.emplace_back(file, LinePlotSvg(plot));
     }
   }

@@ -28,8 +28,9 @@ bool IsCorruptionSuite(const nlohmann::json& summary);
 //      "clean_error", "mean_error", "mce", "rmce", "n_ce", "n_rce",
 //      "groups": {group: mCE over its corruptions},
 //      "corruptions": {name: {"errors": [E per severity], "ce", "rce"}}}]}]}
-// for recognition_rate and pose_success_rate. Every value is a fraction (null when undefined):
-//   E_{s,c}   error, 1 - rate, of corruption c at severity s;
+// for recognition_rate and pose_success_rate, and bop.ar_mssd (the BOP average recall of MSSD)
+// where every row has one. Every value is a fraction (null when undefined):
+//   E_{s,c}   error, 1 - rate (1 - AR), of corruption c at severity s;
 //   clean     error of the "clean" rows (mean over their severities: the same views);
 //   CE_c    = sum_s E_{s,c} / sum_s E^ref_{s,c}                      (null: reference sum 0);
 //   RCE_c   = sum_s (E_{s,c} - E_clean) / sum_s (E^ref_{s,c} - E^ref_clean)

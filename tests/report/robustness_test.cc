@@ -149,3 +149,23 @@ TEST(RobustnessTest, TablesInEveryFormatAndPlotsPerGroup) {
 
 }  // namespace
 }  // namespace evalrun
+
+namespace evalrun {
+namespace {
+
+// Rows with the BOP average recall of MSSD are scored on it too (1 - AR the error).
+TEST(RobustnessTest, TheBopAverageRecallIsScoredWhereEveryRowHasIt) {
+  json summary = Suite();
+  for (json& row : summary["rows"]) row["bop"] = {{"ar_mssd", row["pose_success_rate"]}};
+  const json r = MakeRobustness(summary, "esf", "s");
+  ASSERT_EQ(r["metrics"].size(), 3u);
+  EXPECT_EQ(r["metrics"][2]["metric"], "bop.ar_mssd");
+  // AR equals pose success here, so the scores are the same.
+  EXPECT_EQ(r["metrics"][2]["rows"], r["metrics"][1]["rows"]);
+  EXPECT_EQ(RobustnessPlots(r).back().first, "robustness_bop_ar_mssd_light_and_colour.svg");
+  summary["rows"][0]["bop"]["ar_mssd"] = nullptr;  // one row without: not scored
+  EXPECT_EQ(MakeRobustness(summary, "esf", "s")["metrics"].size(), 2u);
+}
+
+}  // namespace
+}  // namespace evalrun
