@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "util/error.h"
@@ -77,8 +78,22 @@ RowSummary AggregateTrials(const std::vector<TrialScore>& trials, int max_k) {
     bop_mssd.push_back(trial.errors->bop_mssd);
     bop_mspd.push_back(trial.errors->bop_mspd);
   }
-  row.bop_ar_mssd = BopAverageRecall(bop_mssd, row.n_trials, BopMssdThresholds());
-  row.bop_ar_mspd = BopAverageRecall(bop_mspd, row.n_trials, BopMspdThresholds());
+  // BOP's ground-truth instances: the trials whose truth is an object, with a true pose. A
+  // wrong object's pose is measured (in the true object's frame) but no estimate of the
+  // instance; that it was measured at all tells the truth had a pose.
+  size_t instances = 0;
+  bool mssd_measured = false, mspd_measured = false;
+  for (const TrialScore& trial : trials) {
+    instances += trial.instance;
+    if (trial.errors) {
+      mssd_measured = mssd_measured || !std::isnan(trial.errors->bop_mssd);
+      mspd_measured = mspd_measured || !std::isnan(trial.errors->bop_mspd);
+    }
+  }
+  row.bop_ar_mssd = mssd_measured ? BopAverageRecall(bop_mssd, instances, BopMssdThresholds())
+                                  : std::numeric_limits<double>::quiet_NaN();
+  row.bop_ar_mspd = mspd_measured ? BopAverageRecall(bop_mspd, instances, BopMspdThresholds())
+                                  : std::numeric_limits<double>::quiet_NaN();
   row.recognition_rate = Rate(row.n_correct, row.n_trials);
   row.pose_success_rate = Rate(row.n_pose_ok, row.n_trials);
   row.pose_success_rate_of_correct = Rate(row.n_pose_ok, row.n_correct);

@@ -56,9 +56,11 @@ struct RowSummary {
   ErrorStats adds_mm;
   ErrorStats add_or_adds_mm;
 
-  // The BOP Challenge's average recalls of MSSD and MSPD (BopAverageRecall over every trial,
-  // one ground-truth instance each); higher is better; NaN without trials, or when no pose of
-  // the right object could be measured (no model points; MSPD: no camera).
+  // The BOP Challenge's average recalls of MSSD and MSPD (BopAverageRecall over the trials whose
+  // truth is an instance, each one ground-truth instance; a failed trial or a wrong object
+  // recalls nothing; a right object's pose that could not be measured neither). Higher is
+  // better. NaN when no trial's pose could be measured at all: no true poses (a capture scored
+  // for recognition alone), no model points, for MSPD no camera (whole-object observations).
   double bop_ar_mssd = std::numeric_limits<double>::quiet_NaN();
   double bop_ar_mspd = std::numeric_limits<double>::quiet_NaN();
 
@@ -81,7 +83,8 @@ const std::vector<double>& BopMspdThresholds();
 // pose_matching.py): the mean over `thresholds` of the recall, the share of the `targets`
 // ground-truth instances whose estimate has an error below the threshold (strictly, as
 // pose_matching tests it). `errors`: one per instance with an estimate of the right object
-// (NaN: not measured). In [0, 1], higher is better; NaN when targets is 0 or every error is NaN.
+// (NaN: not measured, never below a threshold). In [0, 1], higher is better; NaN when targets
+// is 0, or when there are errors and every one is NaN.
 double BopAverageRecall(const std::vector<double>& errors, size_t targets,
                         const std::vector<double>& thresholds);
 

@@ -178,8 +178,16 @@ double MspdPx(const Pose& est_cam_from_model, const Pose& gt_cam_from_model,
     return Eigen::Vector2d(camera.fx * c.x() / c.z() + camera.cx,
                            camera.fy * c.y() / c.z() + camera.cy);
   };
+  // A pose with a point on or behind the camera plane has no image (bop_toolkit's division
+  // would give NaN or a mirrored image that can match): never recalled.
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  constexpr double kMinDepth = 1e-9;
   std::vector<Eigen::Vector2d> est(points.size());
-  for (size_t i = 0; i < points.size(); ++i) est[i] = project(est_cam_from_model * points[i]);
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d c = est_cam_from_model * points[i];
+    if (!(c.z() > kMinDepth)) return kInfinity;
+    est[i] = project(c);
+  }
   std::vector<Pose> symmetries;
   if (model.symmetry().kind == Symmetry::Kind::kSphere) {
     // No finite sampling of every rotation: the truth turned about the centre to R_est, the
@@ -197,8 +205,10 @@ double MspdPx(const Pose& est_cam_from_model, const Pose& gt_cam_from_model,
     const Pose gt = gt_cam_from_model * gt_model_from_model;
     double worst_sq = 0;
     for (size_t i = 0; i < points.size(); ++i) {
-      worst_sq = std::max(worst_sq, (project(gt * points[i]) - est[i]).squaredNorm());
-      if (worst_sq >= best_sq) break;  // this symmetry cannot win any more
+      const Eigen::Vector3d c = gt * points[i];
+      const double d = c.z() > kMinDepth ? (project(c) - est[i]).squaredNorm() : kInfinity;
+      if (!(d <= worst_sq)) worst_sq = d;  // NaN (a degenerate pose) propagates
+      if (!(worst_sq < best_sq)) break;    // this symmetry cannot win any more
     }
     best_sq = std::min(best_sq, worst_sq);
   }

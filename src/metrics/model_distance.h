@@ -93,7 +93,8 @@ struct Pinhole {
 // the points x of the distance between the projections of R_est x + t_est and of the truth
 // moved by S, pixels. Symmetries sampled as MssdMm samples them; a sphere compares the truth
 // turned to the estimate's rotation (MssdMm's exact answer), an upper bound of the projected
-// minimum. NaN without points.
+// minimum. Infinite when a point of the estimate (or of every sampled truth) is on or behind the
+// camera plane; NaN without points.
 double MspdPx(const Pose& est_cam_from_model, const Pose& gt_cam_from_model,
               const MetricModel& model, const Pinhole& camera,
               double max_sample_error_fraction = 0.01);

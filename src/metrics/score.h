@@ -99,6 +99,9 @@ struct TrialScore {
   bool correct = false;  // top-1: rank == 1
   std::optional<PoseErrors> errors;  // when a pose was estimated
   bool pose_ok = false;              // PoseSucceeded
+  // The truth is an object instance (what BOP's recalls count): false for a capture that holds
+  // none of the dataset's objects.
+  bool instance = true;
 };
 
 // Scores a trial that produced `ranked_objects` (best first) and, optionally, a pose of the

@@ -405,12 +405,18 @@ std::vector<TrialRow> ReadTrialsCsv(const std::string& path, const std::vector<S
   std::vector<std::string> expected = columns.leading;
   for (const SweepAxis& axis : sweep) expected.push_back(axis.key);
   expected.insert(expected.end(), columns.trailing.begin(), columns.trailing.end());
-  if (cells.empty() || cells[0].size() < expected.size() ||
-      !std::equal(expected.begin(), expected.end(), cells[0].begin()))
-    throw InputError(
-        fmt::format("{}: line 1: expected the header {} (then any named columns), found {}", path,
-                    fmt::join(expected, ","),
-                    cells.empty() ? "an empty file" : fmt::format("{}", fmt::join(cells[0], ","))));
+  if (cells.empty()) throw InputError(path + ": line 1: expected the header, found an empty file");
+  for (size_t i = 0; i < expected.size(); ++i) {
+    // The first column that differs, not two headers of 40 names: a file of another evalrun
+    // version differs where a column was added.
+    if (i < cells[0].size() && cells[0][i] == expected[i]) continue;
+    throw InputError(fmt::format(
+        "{}: line 1: column {}: expected \"{}\", found {} (trials.csv of this evalrun has the "
+        "columns {}, then any named ones; a file of another version: re-run it)",
+        path, i + 1, expected[i],
+        i < cells[0].size() ? "\"" + cells[0][i] + "\"" : std::string("the end of the line"),
+        fmt::join(expected, ",")));
+  }
   const std::vector<std::string>& header = cells[0];
   const std::set<std::string> distinct(header.begin(), header.end());
   if (distinct.size() != header.size() || distinct.count(""))

@@ -6,6 +6,8 @@
 
 #include <Eigen/SVD>
 
+#include "runner/scene_source.h"
+
 namespace evalrun {
 namespace {
 
@@ -108,8 +110,11 @@ std::optional<TrialStatus> ParseStatus(std::string_view name) {
 }
 
 TrialScore TrialRow::Score() const {
-  if (status == TrialStatus::kFailed || status == TrialStatus::kRejected) return FailedTrial();
-  TrialScore score;
+  TrialScore score = status == TrialStatus::kFailed || status == TrialStatus::kRejected
+                         ? FailedTrial()
+                         : TrialScore{};
+  score.instance = object != kNoObjectInScene;
+  if (score.failed) return score;
   score.rank = rank;
   score.correct = correct;
   score.pose_ok = pose_ok;

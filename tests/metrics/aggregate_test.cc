@@ -168,6 +168,20 @@ TEST(BopAverageRecallTest, RowsCountOnlyTheRightObjectsPoses) {
   const RowSummary row = AggregateTrials(trials);
   EXPECT_NEAR(row.bop_ar_mssd, 0.5, 1e-12);
   EXPECT_NEAR(row.bop_ar_mspd, 0.5, 1e-12);
+  // A capture without the object is no instance: it leaves the denominator.
+  trials.push_back(TrialScore{});
+  trials.back().instance = false;
+  trials.back().correct = true;
+  EXPECT_NEAR(AggregateTrials(trials).bop_ar_mssd, 0.5, 1e-12);
+  // No pose measured at all (recognition scored alone): no recall, not 0.
+  std::vector<TrialScore> recognised(3);
+  for (TrialScore& t : recognised) t.correct = true, t.rank = 1;
+  EXPECT_TRUE(std::isnan(AggregateTrials(recognised).bop_ar_mssd));
+  // A measured MSSD without a camera: AR_MSSD, but no AR_MSPD.
+  recognised[0].errors = PoseErrors{};
+  recognised[0].errors->bop_mssd = 0.01;
+  EXPECT_NEAR(AggregateTrials(recognised).bop_ar_mssd, 1.0 / 3, 1e-12);
+  EXPECT_TRUE(std::isnan(AggregateTrials(recognised).bop_ar_mspd));
 }
 
 }  // namespace

@@ -199,6 +199,10 @@ TEST(MspdTest, HandValuesAndSymmetries) {
   EXPECT_LT(MspdPx(spun, gt, ball, camera), 1e-6);
   EXPECT_TRUE(std::isnan(
       MspdPx(gt, gt, MetricModel(std::vector<Eigen::Vector3f>(), Symmetry::None()), camera)));
+  // Mirrored through the camera centre, behind it: no image, never recalled (its projection
+  // would match the truth's).
+  const Pose mirrored(Eigen::Vector3d(-1, -1, 1).asDiagonal() * gt.rotation, -gt.translation);
+  EXPECT_TRUE(std::isinf(MspdPx(mirrored, gt, rigid, camera)));
 }
 
 }  // namespace

@@ -144,6 +144,10 @@ TEST(JpegTest, CodingTheObjectsBlocksEqualsCodingTheWholeImage) {
   Jpeg({30}).Apply(&black, &black_record, rng);
   EXPECT_EQ(black.rgb, before);
   EXPECT_EQ(black_record.values["psnr_db"], 99);
+  // At quality 70 black comes back as 1 everywhere: 10 log10(255^2 / 1) dB.
+  Jpeg({70}).Apply(&black, &black_record, rng);
+  EXPECT_TRUE(std::all_of(black.rgb.begin(), black.rgb.end(), [](uint8_t v) { return v == 1; }));
+  EXPECT_NEAR(black_record.values["psnr_db"], 20 * std::log10(255.0), 1e-9);
 }
 
 TEST(OutliersTest, SpuriousReturnsAroundTheObjectWithinTheRange) {

@@ -401,7 +401,23 @@ TEST_F(RunnerTest, ReadTrialsCsvRejectsForeignFilesNamingFileAndLine) {
     ReadTrialsCsv(path, {Axis("other", {0, 3})});
     ADD_FAILURE() << "no error for another sweep's header";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("t.csv: line 1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("t.csv: line 1: column 3: expected \"other\", found "
+                                         "\"s\""),
+              std::string::npos)
+        << e.what();
+  }
+  // A file of an evalrun before the BOP columns: the first missing column named.
+  std::string old_header = csv;
+  const size_t bop = old_header.find("bop_mssd,bop_mspd,");
+  ASSERT_NE(bop, std::string::npos);
+  old_header.erase(bop, std::string("bop_mssd,bop_mspd,").size());
+  try {
+    ReadTrialsCsv(Write("old.csv", old_header), sweep);
+    ADD_FAILURE() << "no error for an older header";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected \"bop_mssd\", found \"pose_ok\""),
+              std::string::npos)
+        << e.what();
   }
   // A sweep cell that is not one of the axis values.
   try {
