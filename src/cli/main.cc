@@ -532,9 +532,11 @@ int Report(const ReportArguments& args) {
     std::cout << PairwiseTables(summaries[0], table_format);
   } else if (compare) {
     const std::vector<std::string> metrics =
-        metric == "all" ? std::vector<std::string>{"recognition_rate", "pose_success_rate",
-                                                   "rot_err_deg", "trans_err_mm", "time_ms.feature"}
-                        : std::vector<std::string>{metric};
+        metric == "all"
+            ? std::vector<std::string>{"recognition_rate", "pose_success_rate", "bop.ar_mssd",
+                                       "bop.ar_mspd",      "rot_err_deg",       "trans_err_mm",
+                                       "time_ms.feature"}
+            : std::vector<std::string>{metric};
     for (const std::string& m : metrics) {
       if (metrics.size() > 1) std::cout << "\n" << ParseMetric(m).title << "\n\n";
       std::cout << CompareTable(summaries[0], summaries[1], table_format, m);

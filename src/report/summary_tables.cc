@@ -855,6 +855,10 @@ std::string Legend(const json& summary, const TableOptions& options,
         bootstrap > 0
             ? fmt::format(", percentile bootstrap of {:g} resamples for medians", bootstrap)
             : std::string());
+    // A mean of recalls over thresholds is not one proportion: no Wilson interval.
+    const json& rows = summary.at("rows");
+    if (std::any_of(rows.begin(), rows.end(), [](const json& r) { return r.contains("bop"); }))
+      text += " The BOP average recalls have none.";
   }
   if (summary.contains("pairwise"))
     return text + fmt::format(
