@@ -331,20 +331,26 @@ struct RenderArguments {
 
 // OUT/corruptions.png: the view under every corruption of the suite at severities 1 to 5 beside
 // the clean view, colour above depth, each rendered and perturbed as a trial would be.
-void WriteCorruptionGrid(const ObjectModel& object, const ExperimentOptions& options,
+// `object` rendered from `setup` (changed by the chain's BeforeRender) and perturbed by `chain`,
+// seeded from the experiment seed and the object as `evalrun render` seeds it.
+RenderedView RenderPerturbed(Renderer& renderer, const ObjectModel& object, uint64_t seed,
+                             const PerturbationChain& chain, RenderSetup* setup) {
+  PerturbationRecord record;
+  Rng before = MakeRng(seed, {"render-perturb-before", object.id});
+  chain.BeforeRender(setup, &record, before);
+  RenderedView view;
+  renderer.Render(object, setup->cam_from_model, setup->lighting, &view);
+  view.object_id = object.id;
+  Rng after = MakeRng(seed, {"render-perturb-after", object.id});
+  chain.Apply(&view, &record, after);
+  return view;
+}
+
+void WriteCorruptionGrid(Renderer& renderer, const ObjectModel& object, uint64_t seed,
                          const RenderSetup& clean_setup, const std::string& out) {
-  auto renderer = CreateOsmesaRenderer(options.camera, options.render);
   const auto render = [&](const PerturbationChain& chain) {
     RenderSetup setup = clean_setup;
-    PerturbationRecord record;
-    Rng before = MakeRng(options.seed, {"render-perturb-before", object.id});
-    chain.BeforeRender(&setup, &record, before);
-    RenderedView view;
-    renderer->Render(object, setup.cam_from_model, setup.lighting, &view);
-    view.object_id = object.id;
-    Rng after = MakeRng(options.seed, {"render-perturb-after", object.id});
-    chain.Apply(&view, &record, after);
-    return view;
+    return RenderPerturbed(renderer, object, seed, chain, &setup);
   };
   const RenderedView clean = render(PerturbationChain());
   std::vector<std::vector<RenderedView>> views;
@@ -417,19 +423,12 @@ int Render(const RenderArguments& args) {
   if (chain == nullptr)
     chain = std::make_shared<const PerturbationChain>(CreatePerturbationChain(options.perturb));
   RenderSetup setup{CamFromModelForView(view_point), options.lighting};
-  PerturbationRecord record;
-  Rng before = MakeRng(options.seed, {"render-perturb-before", object.id});
-  chain->BeforeRender(&setup, &record, before);
   auto renderer = CreateOsmesaRenderer(options.camera, options.render);
-  RenderedView view;
-  renderer->Render(object, setup.cam_from_model, setup.lighting, &view);
-  view.object_id = object.id;
-  Rng after = MakeRng(options.seed, {"render-perturb-after", object.id});
-  chain->Apply(&view, &record, after);
+  const RenderedView view = RenderPerturbed(*renderer, object, options.seed, *chain, &setup);
   WriteViewFiles(view, setup.lighting, args.out);
   // From the view before the config's own perturbations: the grid's first column is clean.
   if (args.corruption_grid)
-    WriteCorruptionGrid(object, options,
+    WriteCorruptionGrid(*renderer, object, options.seed,
                         RenderSetup{CamFromModelForView(view_point), options.lighting}, args.out);
   std::cout << fmt::format("{}: {} pixels covered, written to {}\n", object.id,
                            view.CountMaskPixels(), args.out);

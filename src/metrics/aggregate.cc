@@ -58,7 +58,13 @@ RowSummary AggregateTrials(const std::vector<TrialScore>& trials, int max_k) {
   row.n_trials = trials.size();
   std::vector<size_t> in_top_k(static_cast<size_t>(max_k), 0);
   std::vector<double> rot, trans, yaw, add, adds, add_or_adds, bop_mssd, bop_mspd;
+  // BOP's ground-truth instances: the trials whose truth is an object, with a true pose. A
+  // wrong object's pose is measured (in the true object's frame) but no estimate of the
+  // instance; that it was measured at all tells the truth had a pose.
+  size_t instances = 0;
+  bool mssd_measured = false, mspd_measured = false;
   for (const TrialScore& trial : trials) {
+    instances += trial.instance;
     if (trial.failed) {
       ++row.n_failed;
       continue;
@@ -67,6 +73,10 @@ RowSummary AggregateTrials(const std::vector<TrialScore>& trials, int max_k) {
     if (trial.pose_ok) ++row.n_pose_ok;
     if (trial.rank >= 1)
       for (int k = trial.rank; k <= max_k; ++k) ++in_top_k[static_cast<size_t>(k - 1)];
+    if (trial.errors) {
+      mssd_measured = mssd_measured || !std::isnan(trial.errors->bop_mssd);
+      mspd_measured = mspd_measured || !std::isnan(trial.errors->bop_mspd);
+    }
     if (!trial.correct || !trial.errors) continue;
     ++row.n_pose_scored;
     AddIfMeasured(trial.errors->rot_err_deg, &rot);
@@ -77,18 +87,6 @@ RowSummary AggregateTrials(const std::vector<TrialScore>& trials, int max_k) {
     AddIfMeasured(trial.errors->add_or_adds_mm, &add_or_adds);
     bop_mssd.push_back(trial.errors->bop_mssd);
     bop_mspd.push_back(trial.errors->bop_mspd);
-  }
-  // BOP's ground-truth instances: the trials whose truth is an object, with a true pose. A
-  // wrong object's pose is measured (in the true object's frame) but no estimate of the
-  // instance; that it was measured at all tells the truth had a pose.
-  size_t instances = 0;
-  bool mssd_measured = false, mspd_measured = false;
-  for (const TrialScore& trial : trials) {
-    instances += trial.instance;
-    if (trial.errors) {
-      mssd_measured = mssd_measured || !std::isnan(trial.errors->bop_mssd);
-      mspd_measured = mspd_measured || !std::isnan(trial.errors->bop_mspd);
-    }
   }
   row.bop_ar_mssd = mssd_measured ? BopAverageRecall(bop_mssd, instances, BopMssdThresholds())
                                   : std::numeric_limits<double>::quiet_NaN();

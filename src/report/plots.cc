@@ -65,14 +65,6 @@ std::string Marker(int shape, double x, double y, const char* colour) {
   }
 }
 
-const json* FindAxis(const json& summary, const std::string& key) {
-  const auto sweep = summary.find("sweep");
-  if (sweep == summary.end() || !sweep->is_array()) return nullptr;
-  for (const json& axis : *sweep)
-    if (axis.value("key", "") == key) return &axis;
-  return nullptr;
-}
-
 bool IsNumeric(const json& axis) {
   const json& values = axis.at("values");
   return !values.empty() &&
@@ -101,7 +93,7 @@ std::string ErrorBarsSvg(const PlotSeries& s, const ToPixelX& px, const ToPixelY
 std::string PlotSvg(const json& summary, const std::string& metric, const std::string& axis_key) {
   CheckSummaryShape(summary, "summary");
   const MetricInfo info = ParseMetric(metric);
-  const json* axis = FindAxis(summary, axis_key);
+  const json* axis = FindSweepAxis(summary, axis_key);
   if (!axis || !IsNumeric(*axis))
     throw InputError("summary: sweep: expected a numeric axis \"" + axis_key + "\", found " +
                      (axis ? "non-numeric values" : "none"));
@@ -275,7 +267,7 @@ std::vector<PlotSpec> SummaryPlots(const json& summary) {
                   [](const json& row) { return row.contains("truth_distance"); }))
     metrics.push_back("truth_distance");
   for (size_t a = 0; a < keys.size(); ++a) {
-    if (!IsNumeric(*FindAxis(summary, keys[a]))) continue;
+    if (!IsNumeric(*FindSweepAxis(summary, keys[a]))) continue;
     std::string file_axis = names[a];
     for (char& c : file_axis)
       if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.') c = '_';

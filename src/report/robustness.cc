@@ -24,14 +24,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr const char* kClean = "clean";
 constexpr const char* kMetrics[] = {"recognition_rate", "pose_success_rate"};
 
-const json* FindAxis(const json& summary, const char* key) {
-  const auto sweep = summary.find("sweep");
-  if (sweep == summary.end() || !sweep->is_array()) return nullptr;
-  for (const json& axis : *sweep)
-    if (axis.is_object() && axis.value("key", "") == key) return &axis;
-  return nullptr;
-}
-
 json OrNull(double value) { return std::isfinite(value) ? json(value) : json(); }
 
 double Mean(const std::vector<double>& values, int* defined = nullptr) {
@@ -41,6 +33,12 @@ double Mean(const std::vector<double>& values, int* defined = nullptr) {
     if (std::isfinite(v)) sum += v, ++n;
   if (defined) *defined = n;
   return n ? sum / n : kNaN;
+}
+
+// A shard holds some test cases of every condition: its scores would be a part's.
+bool IsShard(const json& summary) {
+  const auto shard = summary.find("shard");
+  return shard != summary.end() && shard->is_string() && *shard != "1/1";
 }
 
 const char* GroupOf(const std::string& corruption) {
@@ -143,14 +141,14 @@ json ScoreMetric(const json& summary, const MetricInfo& metric, const std::strin
 }  // namespace
 
 bool IsCorruptionSuite(const json& summary) {
-  return FindAxis(summary, kCorruptionNameKey) != nullptr &&
-         FindAxis(summary, kCorruptionSeverityKey) != nullptr;
+  return FindSweepAxis(summary, kCorruptionNameKey) != nullptr &&
+         FindSweepAxis(summary, kCorruptionSeverityKey) != nullptr;
 }
 
 json MakeRobustness(const json& summary, const std::string& reference, const std::string& source) {
   CheckSummaryShape(summary, source);
-  const json* names = FindAxis(summary, kCorruptionNameKey);
-  const json* levels = FindAxis(summary, kCorruptionSeverityKey);
+  const json* names = FindSweepAxis(summary, kCorruptionNameKey);
+  const json* levels = FindSweepAxis(summary, kCorruptionSeverityKey);
   if (names == nullptr || levels == nullptr)
     throw InputError(fmt::format(
         "{}: sweep: expected the corruption suite's axes {} and {} (configs/corruptions.json), "
@@ -163,12 +161,10 @@ json MakeRobustness(const json& summary, const std::string& reference, const std
         "{}: sweep: expected only the corruption suite's two axes, found {} axes ({}): score "
         "each value of the others as a run of its own",
         source, summary.at("sweep").size(), fmt::join(SweepKeys(summary), ", ")));
-  // A shard holds some test cases of every condition: its scores would be a part's.
-  if (const auto shard = summary.find("shard");
-      shard != summary.end() && shard->is_string() && *shard != "1/1")
+  if (IsShard(summary))
     throw InputError(fmt::format(
         "{}: shard: expected a whole run (1/1) to score, found {}: merge the shards first", source,
-        shard->get<std::string>()));
+        summary.at("shard").get<std::string>()));
   const std::vector<std::string> descriptors = SummaryDescriptors(summary);
   if (std::find(descriptors.begin(), descriptors.end(), reference) == descriptors.end())
     throw InputError(fmt::format("{}: reference: expected one of the run's rows ({}), found \"{}\"",
@@ -470,10 +466,7 @@ bool WriteRobustnessFiles(const std::string& folder, const json& summary, bool p
         std::filesystem::remove(entry.path(), ec);
   };
   remove_stale();
-  // A shard holds some test cases of every condition: its scores would be a part's.
-  const auto shard = summary.find("shard");
-  const bool part = shard != summary.end() && shard->is_string() && *shard != "1/1";
-  if (!IsCorruptionSuite(summary) || part) return false;
+  if (!IsCorruptionSuite(summary) || IsShard(summary)) return false;  // silently: not an error
   json robustness;
   try {
     robustness = MakeRobustness(summary, DefaultReference(summary), folder + "/summary.json");

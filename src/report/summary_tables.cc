@@ -751,6 +751,14 @@ std::vector<std::string> SweepKeys(const json& summary) {
   return keys;
 }
 
+const json* FindSweepAxis(const json& summary, const std::string& key) {
+  const auto sweep = summary.find("sweep");
+  if (sweep == summary.end() || !sweep->is_array()) return nullptr;
+  for (const json& axis : *sweep)
+    if (axis.is_object() && axis.value("key", "") == key) return &axis;
+  return nullptr;
+}
+
 std::vector<std::string> AxisNames(const std::vector<std::string>& keys) {
   std::vector<std::string> short_names;
   for (const std::string& key : keys) {

@@ -126,6 +126,9 @@ std::string ConditionLabel(const nlohmann::json& condition,
 // The summary's sweep-axis keys in order (empty without a sweep).
 std::vector<std::string> SweepKeys(const nlohmann::json& summary);
 
+// The summary's sweep axis with this key ({"key", "values", ...}), or null.
+const nlohmann::json* FindSweepAxis(const nlohmann::json& summary, const std::string& key);
+
 // One metric as a table: descriptors as rows in SummaryDescriptors order, SummaryColumns as
 // columns. Markdown and LaTeX show rates in percent with 1 decimal, errors (deg, mm) with 1 and
 // times (ms) with 2, each with its interval in `options.intervals` style, a missing row or NaN

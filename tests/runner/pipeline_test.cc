@@ -111,9 +111,8 @@ TEST_F(ScoreOutcomeTest, RejectedKeepsWhatItFoundUnscored) {
 TEST_F(ScoreOutcomeTest, WithoutATruePoseOnlyTheRecognitionIsScored) {
   TrialOutcome outcome = Outcome(TrialStatus::kOk, off_);
   outcome.hypotheses = {{0, 0.1}};
-  const TrialRow row =
-      ScoreOutcome(base_, outcome, {0, std::nullopt}, nullptr, catalog_, models_,
-                   SuccessThresholds{});
+  const TrialRow row = ScoreOutcome(base_, outcome, {0, std::nullopt}, nullptr, catalog_, models_,
+                                    SuccessThresholds{});
   EXPECT_EQ(row.rank, 1);
   EXPECT_TRUE(row.correct);
   EXPECT_TRUE(std::isnan(row.rot_err_deg));
